@@ -1,0 +1,256 @@
+// orate: text and speech to avatar animation. This file only parses options and calls
+// pipeline/; every error reaches the user as one line on stderr and a non-zero exit status.
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "orate/audio/audio.hpp"
+#include "orate/core/error.hpp"
+#include "orate/core/file.hpp"
+#include "orate/core/log.hpp"
+#include "orate/pipeline/analyze.hpp"
+#include "orate/speech/tts.hpp"
+#include "orate/text/tokenize.hpp"
+
+namespace fs = std::filesystem;
+using namespace orate;
+
+namespace {
+
+// Exit codes: 0 success, 1 the input or the work failed, 2 the command line is wrong.
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+// Text files are read up to this size; synthesis itself takes at most speech::kMaxTextBytes.
+constexpr std::size_t kMaxTextFileBytes = 16 * 1024 * 1024;
+
+struct TextInput {
+  std::string text;
+  std::string text_file;
+  bool given = false;  // --text or --text-file appeared (even with an empty value)
+};
+
+void add_text_options(CLI::App& command, TextInput& input, bool required) {
+  auto* group = command.add_option_group("text", "the words to speak or the transcript");
+  auto mark = [&input](const std::string&) { input.given = true; };
+  auto* text = group->add_option("--text", input.text, "the text itself")->each(mark);
+  auto* file = group->add_option("--text-file", input.text_file, "a UTF-8 text file")->each(mark);
+  text->excludes(file);
+  if (required) group->require_option(1);
+}
+
+// Returns the text and a name for it in error messages.
+std::pair<std::string, std::string> read_text(const TextInput& input) {
+  if (!input.text_file.empty())
+    return {read_text_file(input.text_file, kMaxTextFileBytes), input.text_file};
+  return {input.text, "--text"};
+}
+
+std::string extension_of(const std::string& path) {
+  auto ext = fs::path(path).extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+// Checks every output before any work is done, so a bad path fails fast and leaves nothing.
+void check_outputs(const std::vector<std::string>& outputs,
+                   const std::vector<std::string>& formats, const std::string& command) {
+  if (outputs.empty()) fail("{}: give an output file with -o", command);
+  for (const auto& output : outputs) {
+    auto ext = extension_of(output);
+    if (std::find(formats.begin(), formats.end(), ext) == formats.end()) {
+      std::string list;
+      for (const auto& f : formats) list += (list.empty() ? "" : ", ") + f;
+      fail("{}: unsupported output format '{}' for {} (supported: {})", output,
+           ext.empty() ? "(none)" : ext, command, list);
+    }
+    AtomicOutput probe(output);  // validates the folder; removed unused
+  }
+}
+
+void write_outputs(const std::vector<std::string>& outputs, const pipeline::Analysis& analysis,
+                   const pipeline::JsonOptions& json_options) {
+  for (const auto& output : outputs) {
+    auto ext = extension_of(output);
+    if (ext == ".json") {
+      write_text_file(output, pipeline::to_json(analysis, json_options).dump(2) + "\n");
+    } else if (ext == ".wav") {
+      audio::write_wav(output, analysis.speech.audio);
+    }
+  }
+}
+
+speech::TtsEngine engine_named(const std::string& name) {
+  if (name == "espeak") return speech::TtsEngine::espeak;
+  if (name == "flite") return speech::TtsEngine::flite;
+  fail("unknown TTS engine '{}' (engines: espeak, flite)", name);
+}
+
+speech::AlignMethod method_named(const std::string& name) {
+  if (name == "auto") return speech::AlignMethod::automatic;
+  if (name == "acoustic") return speech::AlignMethod::acoustic;
+  if (name == "dtw") return speech::AlignMethod::dtw;
+  fail("unknown alignment method '{}' (methods: auto, acoustic, dtw)", name);
+}
+
+struct Options {
+  TextInput text;
+  std::string audio;
+  std::string language;
+  std::string voice;
+  std::string engine = "espeak";
+  int rate = 175;
+  int pitch = 50;
+  double fps = 30.0;
+  std::string method = "auto";
+  double min_confidence = 0.5;
+  bool allow_mismatch = false;
+  bool spectral = false;
+  std::vector<std::string> outputs;
+  std::string timeline;
+  bool list_languages = false;
+  bool list_voices = false;
+};
+
+void add_voice_options(CLI::App& command, Options& o) {
+  command.add_option("--lang", o.language, "language (espeak code: en-us, cmn, de, ...); "
+                                           "default: detected from the text");
+  command.add_option("--voice", o.voice, "espeak voice variant (f3, m1, ...) or flite voice "
+                                         "(slt, kal); default: the language's own");
+  command.add_option("--engine", o.engine, "TTS engine: espeak or flite (English)")
+      ->capture_default_str();
+  command.add_option("--rate", o.rate, "speaking rate in words per minute [80, 450]")
+      ->capture_default_str();
+  command.add_option("--pitch", o.pitch, "base pitch [0, 100]")->capture_default_str();
+}
+
+void add_align_options(CLI::App& command, Options& o) {
+  command.add_option("--method", o.method, "alignment method: auto, acoustic (English) or dtw")
+      ->capture_default_str();
+  command.add_option("--min-confidence", o.min_confidence,
+                     "below this alignment confidence the transcript is taken not to match "
+                     "[0, 1]")
+      ->capture_default_str();
+  command.add_flag("--allow-mismatch", o.allow_mismatch,
+                   "warn instead of failing when the transcript does not match the audio");
+}
+
+pipeline::AnalyzeRequest make_request(const Options& o, bool with_audio) {
+  pipeline::AnalyzeRequest request;
+  auto [text, name] = read_text(o.text);
+  if (o.text.given || !with_audio || o.audio.empty())
+    text::check_text(text, name, speech::kMaxTextBytes);
+  request.text = text;
+  request.language = o.language;
+  request.tts.engine = engine_named(o.engine);
+  request.tts.voice = o.voice;
+  request.tts.rate_wpm = o.rate;
+  request.tts.pitch = o.pitch;
+  request.align.method = method_named(o.method);
+  request.align.min_confidence = o.min_confidence;
+  request.align.strict = !o.allow_mismatch;
+  request.features.fps = o.fps;
+  if (with_audio && !o.audio.empty()) request.audio = audio::load_audio(o.audio);
+  return request;
+}
+
+void list_and_exit(const Options& o) {
+  if (o.list_languages) {
+    for (const auto& language : speech::tts_languages()) std::cout << language << "\n";
+  }
+  if (o.list_voices) {
+    std::cout << "espeak variants (--voice):";
+    for (const auto& v : speech::espeak_voice_variants()) std::cout << " " << v;
+    std::cout << "\nflite voices (--engine flite --voice): kal slt\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  log::set_level(log::Level::warn);
+  CLI::App app{"orate: text and speech to full-body avatar animation"};
+  app.set_version_flag("--version", std::string("orate ") + ORATE_VERSION);
+  app.require_subcommand(1);
+  bool verbose = false, quiet = false;
+  app.add_flag("-v,--verbose", verbose, "log progress");
+  app.add_flag("-q,--quiet", quiet, "print errors only");
+  Options o;
+
+  auto* tts = app.add_subcommand("tts", "speak text to a WAV file, with phoneme timings");
+  add_text_options(*tts, o.text, false);
+  add_voice_options(*tts, o);
+  tts->add_option("-o,--output", o.outputs, "speech.wav (and/or timeline .json)");
+  tts->add_option("--timeline", o.timeline, "also write the phoneme/word timeline JSON here");
+  tts->add_flag("--list-languages", o.list_languages, "list the languages and exit");
+  tts->add_flag("--list-voices", o.list_voices, "list the voice variants and exit");
+
+  auto* align = app.add_subcommand("align", "align speech with its transcript");
+  align->add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3")->required();
+  add_text_options(*align, o.text, true);
+  align->add_option("--lang", o.language, "language of the speech (espeak code); default: "
+                                          "detected from the transcript");
+  add_align_options(*align, o);
+  align->add_option("-o,--output", o.outputs, "alignment.json")->required();
+
+  auto* analyze = app.add_subcommand(
+      "analyze", "timeline of text and/or speech: phonemes, words, phrases, audio features");
+  add_text_options(*analyze, o.text, false);
+  analyze->add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3 (else synthesised)");
+  add_voice_options(*analyze, o);
+  add_align_options(*analyze, o);
+  analyze->add_option("--fps", o.fps, "feature frames per second (0, 1000]")->capture_default_str();
+  analyze->add_flag("--spectral", o.spectral, "include per-frame log-mel and MFCC in the JSON");
+  analyze->add_option("-o,--output", o.outputs, "timeline.json and/or speech.wav")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string command = app.get_subcommands().empty() ? "orate" : "orate " + app.get_subcommands().front()->get_name();
+    std::cerr << "orate: error: " << e.what() << " (see " << command << " --help)\n";
+    return kExitUsage;
+  }
+  if (verbose) log::set_level(log::Level::info);
+  if (quiet) log::set_level(log::Level::error);
+
+  try {
+    pipeline::JsonOptions json;
+    json.spectral_features = o.spectral;
+    if (tts->parsed()) {
+      if (o.list_languages || o.list_voices) {
+        list_and_exit(o);
+        return 0;
+      }
+      if (!o.text.given) fail("tts: give the text with --text or --text-file");
+      if (!o.timeline.empty()) o.outputs.push_back(o.timeline);
+      check_outputs(o.outputs, {".wav", ".json"}, "tts");
+      auto analysis = pipeline::analyze(make_request(o, false));
+      write_outputs(o.outputs, analysis, json);
+    } else if (align->parsed()) {
+      check_outputs(o.outputs, {".json"}, "align");
+      json.frame_features = false;
+      auto analysis = pipeline::analyze(make_request(o, true));
+      write_outputs(o.outputs, analysis, json);
+    } else if (analyze->parsed()) {
+      check_outputs(o.outputs, {".json", ".wav"}, "analyze");
+      if (!o.text.given && o.audio.empty()) fail("analyze: give --text, --text-file or --audio");
+      auto analysis = pipeline::analyze(make_request(o, true));
+      write_outputs(o.outputs, analysis, json);
+    }
+  } catch (const orate::Error& e) {
+    std::cerr << "orate: error: " << e.what() << "\n";
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "orate: internal error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return 0;
+}

@@ -1,0 +1,3 @@
+orate_library(core
+  SOURCES file.cpp utf8.cpp log.cpp
+  PUBLIC_DEPS fmt::fmt spdlog::spdlog)

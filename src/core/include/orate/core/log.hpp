@@ -1,0 +1,27 @@
+// Logging to stderr through spdlog. Library code logs warnings a user should see (a transcript that
+// does not match, a slow renderer); everything else is debug.
+//
+//   orate::log::warn("{}: transcript confidence {:.2f} is low", file, confidence);
+#pragma once
+
+#include <spdlog/spdlog.h>
+
+namespace orate::log {
+
+enum class Level { debug, info, warn, error, off };
+void set_level(Level level);
+
+template <typename... Args>
+void debug(spdlog::format_string_t<Args...> format, Args&&... args) {
+  spdlog::debug(format, std::forward<Args>(args)...);
+}
+template <typename... Args>
+void info(spdlog::format_string_t<Args...> format, Args&&... args) {
+  spdlog::info(format, std::forward<Args>(args)...);
+}
+template <typename... Args>
+void warn(spdlog::format_string_t<Args...> format, Args&&... args) {
+  spdlog::warn(format, std::forward<Args>(args)...);
+}
+
+}  // namespace orate::log

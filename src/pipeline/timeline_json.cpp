@@ -1,0 +1,99 @@
+#include <cmath>
+
+#include "orate/pipeline/analyze.hpp"
+#include "orate/speech/phonemes.hpp"
+
+namespace orate::pipeline {
+
+namespace {
+
+// Times to the microsecond, features to 6 significant digits: exact enough, and keeps the JSON
+// readable and diffable.
+double round_time(double t) { return std::round(t * 1e6) / 1e6; }
+
+nlohmann::json floats(const std::vector<float>& values) {
+  auto out = nlohmann::json::array();
+  for (float v : values) {
+    double x = v;
+    if (x != 0.0 && std::isfinite(x)) {
+      double scale = std::pow(10.0, std::floor(std::log10(std::abs(x))) - 5);
+      x = std::round(x / scale) * scale;
+    }
+    out.push_back(x);
+  }
+  return out;
+}
+
+nlohmann::json stats_json(const audio::NormalizationStats& stats) {
+  return {{"mean", floats(stats.mean)}, {"stddev", floats(stats.stddev)}};
+}
+
+}  // namespace
+
+nlohmann::json to_json(const Analysis& analysis, const JsonOptions& options) {
+  const auto& track = analysis.speech;
+  nlohmann::json out;
+  out["version"] = 1;
+  out["duration"] = round_time(track.audio.duration());
+  out["language"] = track.language;
+  out["text"] = analysis.text;
+  out["source"] = std::string(to_string(analysis.source));
+  out["confidence"] = std::round(analysis.confidence * 1000) / 1000;
+  auto& phonemes = out["phonemes"] = nlohmann::json::array();
+  for (const auto& p : track.phonemes) {
+    nlohmann::json item{{"symbol", p.value.symbol},
+                        {"start", round_time(p.start)},
+                        {"end", round_time(p.end)},
+                        {"viseme", std::string(speech::to_string(speech::viseme_of(p.value.symbol)))}};
+    if (p.value.stress >= 0) item["stress"] = p.value.stress;
+    if (p.value.word >= 0) item["word"] = p.value.word;
+    phonemes.push_back(std::move(item));
+  }
+  auto& words = out["words"] = nlohmann::json::array();
+  for (const auto& w : track.words) {
+    words.push_back({{"text", w.value.text},
+                     {"start", round_time(w.start)},
+                     {"end", round_time(w.end)},
+                     {"text_begin", w.value.text_begin},
+                     {"text_end", w.value.text_end}});
+  }
+  auto& phrases = out["phrases"] = nlohmann::json::array();
+  for (const auto& p : analysis.phrases) {
+    phrases.push_back({{"text", p.text},
+                       {"start", round_time(p.start)},
+                       {"end", round_time(p.end)},
+                       {"text_begin", p.text_begin},
+                       {"text_end", p.text_end}});
+  }
+  // Filled by the text-analysis stage.
+  out["semantic"] = nlohmann::json::array();
+  out["intentions"] = nlohmann::json::array();
+
+  const auto& f = analysis.features;
+  nlohmann::json features{{"fps", f.fps},
+                          {"frame_count", f.frame_count},
+                          {"start_time", round_time(f.start_time)}};
+  auto& onsets = features["onsets"] = nlohmann::json::array();
+  for (auto t : f.onsets) onsets.push_back(round_time(t));
+  auto& accents = features["accents"] = nlohmann::json::array();
+  for (const auto& a : f.accents)
+    accents.push_back({{"time", round_time(a.time)}, {"strength", std::round(a.strength * 1e4) / 1e4}});
+  if (options.frame_features) {
+    features["rms"] = floats(f.rms);
+    features["f0"] = floats(f.f0);
+    features["voicing"] = floats(f.voicing);
+    features["onset_strength"] = floats(f.onset_strength);
+  }
+  if (options.spectral_features) {
+    features["n_mels"] = f.n_mels;
+    features["n_mfcc"] = f.n_mfcc;
+    features["log_mel"] = floats(f.log_mel);
+    features["mfcc"] = floats(f.mfcc);
+    features["log_mel_stats"] = stats_json(f.log_mel_stats);
+    features["mfcc_stats"] = stats_json(f.mfcc_stats);
+  }
+  out["features"] = std::move(features);
+  return out;
+}
+
+}  // namespace orate::pipeline

@@ -1,0 +1,3 @@
+orate_library(text
+  SOURCES tokenize.cpp
+  PUBLIC_DEPS orate::core)

@@ -1,0 +1,6 @@
+# End-to-end tests of the orate executable: a script runs each command and checks exit status,
+# stderr and outputs.
+add_test(NAME cli_end_to_end
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:orate> ${ORATE_DATA_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/work)
+set_tests_properties(cli_end_to_end PROPERTIES LABELS "integration" TIMEOUT 600)

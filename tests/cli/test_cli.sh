@@ -1,0 +1,134 @@
+#!/usr/bin/env bash
+# End-to-end tests of the orate command line: exit status, one-line errors, outputs.
+#   test_cli.sh ORATE_BINARY DATA_DIR WORK_DIR
+set -uo pipefail
+orate="$1"
+data="$2"
+work="$3"
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+passed=0
+failed=0
+
+ok() { passed=$((passed + 1)); }
+bad() { failed=$((failed + 1)); echo "FAIL: $*"; }
+
+# expect_ok NAME COMMAND...: exit 0
+expect_ok() {
+  local name="$1"; shift
+  if "$@" >out.log 2>err.log; then ok; else bad "$name: exit $? ($(head -c 300 err.log))"; fi
+}
+
+# expect_error NAME PATTERN COMMAND...: non-zero exit, exactly one stderr line matching PATTERN,
+# no stray output files left in the folder.
+expect_error() {
+  local name="$1" pattern="$2"; shift 2
+  local before after
+  before=$(ls -A | grep -v -e '^out.log$' -e '^err.log$' | sort)
+  timeout 120 "$@" >out.log 2>err.log
+  local status=$?
+  after=$(ls -A | grep -v -e '^out.log$' -e '^err.log$' | sort)
+  if [[ $status -eq 0 ]]; then bad "$name: exit 0, expected an error"; return; fi
+  if [[ $status -eq 124 ]]; then bad "$name: timed out"; return; fi
+  if [[ $status -gt 128 ]]; then bad "$name: crashed (status $status)"; return; fi
+  if [[ $(wc -l <err.log) -ne 1 ]]; then bad "$name: stderr has $(wc -l <err.log) lines: $(cat err.log)"; return; fi
+  if ! grep -q -- "$pattern" err.log; then bad "$name: stderr '$(cat err.log)' lacks '$pattern'"; return; fi
+  if [[ "$before" != "$after" ]]; then bad "$name: left files behind: $after"; return; fi
+  ok
+}
+
+# --- help and version
+expect_ok "version" "$orate" --version
+grep -q "^orate [0-9]" out.log || bad "version output: $(cat out.log)"
+for sub in tts align analyze; do expect_ok "help $sub" "$orate" "$sub" --help; done
+
+# --- tts
+expect_ok "tts" "$orate" tts --text "Hello, I have three ideas." -o hello.wav --timeline hello.json
+[[ -s hello.wav && -s hello.json ]] || bad "tts outputs missing"
+python3 - <<'PY' || bad "tts timeline JSON"
+import json
+t = json.load(open("hello.json"))
+assert t["language"] == "en-us" and t["source"] == "tts"
+assert [w["text"] for w in t["words"]] == ["Hello", "I", "have", "three", "ideas"], t["words"]
+assert t["phonemes"][0]["start"] == 0 and abs(t["phonemes"][-1]["end"] - t["duration"]) < 0.01
+assert len(t["phrases"]) == 2
+PY
+expect_ok "tts mandarin" "$orate" tts --text "你好，我有三个想法。" --lang cmn -o zh.wav --timeline zh.json
+expect_ok "tts flite" "$orate" tts --engine flite --voice kal --text "Testing flite." -o flite.wav
+expect_ok "tts list languages" "$orate" tts --list-languages
+grep -qx "cmn" out.log || bad "cmn not listed"
+printf 'Text from a file.\n' >in.txt
+expect_ok "tts text file" "$orate" tts --text-file in.txt -o file.wav
+
+expect_error "empty text" "text is empty" "$orate" tts --text "" -o x.wav
+expect_error "whitespace text" "text is empty" "$orate" tts --text "   " -o x.wav
+expect_error "punctuation only" "no words" "$orate" tts --text "?!..." -o x.wav
+expect_error "emoji only" "no words" "$orate" tts --text "😀🎉" -o x.wav
+printf 'bad \xff utf8' >bad.txt
+expect_error "invalid utf8" "bad.txt: invalid UTF-8 at byte 4" "$orate" tts --text-file bad.txt -o x.wav
+head -c 1048576 /dev/zero | tr '\0' 'a' | sed 's/a\{20\}/& /g' >big.txt
+expect_error "1 MB of text" "limit" "$orate" tts --text-file big.txt -o x.wav
+rm -f big.txt
+expect_error "missing text file" "nope.txt: file not found" "$orate" tts --text-file nope.txt -o x.wav
+expect_error "unknown language" "unknown language 'xx'" "$orate" tts --text hi --lang xx -o x.wav
+expect_error "unknown voice" "unknown voice 'zz9'" "$orate" tts --text hi --voice zz9 -o x.wav
+expect_error "unknown engine" "unknown TTS engine" "$orate" tts --text hi --engine nope -o x.wav
+expect_error "bad output format" "unsupported output format '.mp3'" "$orate" tts --text hi -o x.mp3
+expect_error "missing output folder" "does not exist" "$orate" tts --text hi -o nowhere/x.wav
+expect_error "no output" "give an output" "$orate" tts --text hi
+expect_error "unknown option" "see orate tts --help" "$orate" tts --text hi --bogus -o x.wav
+expect_error "no subcommand" "error" "$orate"
+
+# --- align
+expect_ok "align" "$orate" align --audio hello.wav --text "Hello, I have three ideas." -o align.json
+python3 -c "import json; t=json.load(open('align.json')); assert t['source']=='alignment' and len(t['words'])==5 and t['confidence']>0.5, t['confidence']" || bad "align JSON"
+expect_ok "align mandarin dtw" "$orate" align --audio zh.wav --text "你好，我有三个想法。" -o zh_align.json
+expect_error "align mismatch" "does not seem to match" "$orate" align --audio hello.wav --text "Seven silver spoons were stolen from my grandmother yesterday afternoon." -o m.json
+expect_ok "align mismatch allowed" "$orate" align --allow-mismatch --audio hello.wav --text "Seven silver spoons were stolen yesterday." -o m.json
+rm -f m.json
+expect_error "align missing audio" "missing.wav" "$orate" align --audio missing.wav --text hi -o a.json
+: >empty.wav
+expect_error "align empty audio" "empty.wav" "$orate" align --audio empty.wav --text hi -o a.json
+head -c 3000 /dev/urandom >noise.wav
+expect_error "align corrupt audio" "noise.wav" "$orate" align --audio noise.wav --text hi -o a.json
+head -c 20000 hello.wav >truncated.wav
+expect_ok "align truncated audio" "$orate" align --allow-mismatch --audio truncated.wav --text "Hello" -o t.json
+rm -f t.json
+sox -n -r 16000 -c 1 silent.wav trim 0 1 2>/dev/null && \
+  expect_error "align silent audio" "silent" "$orate" align --audio silent.wav --text hi -o a.json
+expect_error "align no text" "text" "$orate" align --audio hello.wav -o a.json
+expect_error "align acoustic mandarin" "English only" "$orate" align --method acoustic --audio zh.wav --text "你好" --lang cmn -o a.json
+
+# --- analyze
+expect_ok "analyze text" "$orate" analyze --text "Hello, I have three ideas." -o t.json -o t.wav
+[[ -s t.json && -s t.wav ]] || bad "analyze outputs"
+expect_ok "analyze audio+text" "$orate" analyze --audio hello.wav --text "Hello, I have three ideas." -o at.json
+expect_ok "analyze audio only" "$orate" analyze --audio hello.wav -o ao.json
+python3 -c "import json; t=json.load(open('ao.json')); assert t['source']=='recognition', t['source']; assert len(t['words'])>=3" || bad "analyze recognition"
+expect_ok "analyze mandarin audio only" "$orate" analyze --audio zh.wav --lang cmn -o zo.json
+python3 -c "import json; t=json.load(open('zo.json')); assert t['source']=='audio' and t['words']==[] and t['features']['frame_count']>0" || bad "analyze audio-only features"
+expect_error "analyze nothing" "give --text" "$orate" analyze -o n.json
+expect_error "analyze bad fps" "fps" "$orate" analyze --text hi --fps 0 -o n.json
+
+# Audio formats, rates and channel counts through sox
+for spec in "flac:-r 16000" "ogg:-r 22050" "wav:-r 8000" "wav:-r 96000 -c 2"; do
+  ext="${spec%%:*}"; opts="${spec#*:}"
+  name="conv_${ext}_${opts// /}.${ext}"
+  if sox hello.wav $opts "$name" 2>/dev/null; then
+    expect_ok "analyze $name" "$orate" analyze --audio "$name" --text "Hello, I have three ideas." -o "conv.json"
+  fi
+done
+if ffmpeg -loglevel error -y -i hello.wav conv.mp3 2>/dev/null; then
+  expect_ok "analyze mp3" "$orate" analyze --audio conv.mp3 --text "Hello, I have three ideas." -o conv.json
+fi
+# Clipped audio still aligns
+sox hello.wav clipped.wav gain 30 2>/dev/null && \
+  expect_ok "analyze clipped" "$orate" analyze --audio clipped.wav --text "Hello, I have three ideas." --allow-mismatch -o conv.json
+
+# The shared TTS sample, when the data is there
+sample="$data/speech/tts-alignment-sample"
+if [[ -f "$sample/tts.wav" ]]; then
+  expect_ok "align shared sample" "$orate" align --audio "$sample/tts.wav" --text-file "$sample/tts.txt" -o sample.json
+fi
+
+echo "cli: $passed passed, $failed failed"
+[[ $failed -eq 0 ]]

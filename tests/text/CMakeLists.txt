@@ -1,0 +1,1 @@
+orate_test(test_text SOURCES test_tokenize.cpp DEPS orate::text LABELS unit)
