@@ -3,3 +3,9 @@
 add_executable(bench_features bench_features.cpp)
 target_link_libraries(bench_features PRIVATE orate::audio PkgConfig::SNDFILE benchmark::benchmark)
 orate_apply_warnings(bench_features)
+
+# Accuracy of the speech front end (alignment, confidence, recognition); prints Markdown tables.
+#   build/bench/eval_speech --data ../shared/data
+add_executable(eval_speech eval_speech.cpp)
+target_link_libraries(eval_speech PRIVATE orate::speech nlohmann_json::nlohmann_json)
+orate_apply_warnings(eval_speech)

@@ -7,7 +7,7 @@ function(orate_test name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
-    ORATE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    ORATE_BINARY_DIR="${PROJECT_BINARY_DIR}" ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   orate_apply_warnings(${name})
   orate_apply_sanitizers(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)

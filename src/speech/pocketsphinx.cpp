@@ -9,6 +9,7 @@
 
 #include <pocketsphinx.h>
 #include <sphinxbase/err.h>
+#include <sphinxbase/fsg_model.h>
 #include <sphinxbase/logmath.h>
 #include <unistd.h>
 
@@ -37,13 +38,14 @@ constexpr Seconds kFrameSeconds = 0.01;
 
 // Segment starts taken as first frame * 10 ms come out early: a frame's window is centred
 // 12.8 ms after that time, and the Viterbi path enters the next phone on the first frame that
-// looks more like it. Measured (phone and word boundaries, raw, signed = ours - truth):
-//   espeak-ng en-us, 6 sentences x 3 voice/rate settings, 714 boundaries with exact synthesis
-//   times: mean -14.4 ms, median -13 ms;
-//   the shared TTS sample against its Gentle alignment, 64 boundaries: mean -16.7 ms, median
-//   -20 ms.
-// +13 ms minimises the mean absolute error on the espeak set (20.9 -> 16.7 ms) and brings the
-// Gentle set from 19.2 to 14.6 ms. Every boundary between two items moves this much later.
+// looks more like it. Measured on phone and word boundaries (signed error = ours - truth):
+//   espeak-ng, 6 sentences x 3 voice/rate settings (en-us 175 wpm, en-us+f3 150, en 200), 714
+//   boundaries against the synthesiser's own phoneme times: raw mean -16.0 ms, median -14 ms;
+//   the shared TTS sample against its Gentle alignment, 64 boundaries: raw mean -14.8 ms,
+//   median -15 ms.
+// +13 ms minimises the mean absolute error on the espeak set (20.8 -> 16.0 ms; median 11 ms,
+// p95 45 ms) and brings the Gentle set from 19.5 to 15.8 ms (median 13, p95 37). Every boundary
+// between two items moves this much later.
 constexpr Seconds kBoundaryCorrection = 0.013;
 
 // Path scores are kept in log-base-1.0001 units shifted right by 10 bits (SENSCR_SHIFT in the
@@ -67,6 +69,10 @@ constexpr std::string_view kSilenceWord = "sil";
 
 constexpr std::string_view kSearchName = "orate_align";
 
+// Transition probability of the optional silence between words (the phone chain itself has
+// probability 1, so the language score only ever charges for silences).
+constexpr double kSilenceProbability = 0.5;
+
 std::string to_lower(std::string_view text) {
   std::string out(text);
   for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -79,9 +85,9 @@ std::string to_upper(std::string_view text) {
   return out;
 }
 
-// sphinxbase keeps process-wide state (its log handle) that decoder creation touches, and its
-// grammar compiler is not documented as reentrant: both go through this lock. Decoding itself
-// runs unlocked, one decoder per caller.
+// sphinxbase keeps process-wide state (its log handle) that decoder creation touches, and is not
+// documented as thread-safe: creating decoders and building searches go through this lock.
+// Decoding itself runs unlocked, one decoder per caller.
 std::mutex& library_mutex() {
   static std::mutex mutex;
   return mutex;
@@ -155,9 +161,12 @@ DecoderPool& pool_for(const std::string& key, std::function<DecoderPtr()> make) 
 }
 
 DecoderPtr make_decoder(const std::string& model_dir, std::vector<std::string> arguments) {
-  // Defaults that would break the time axis or the batch normalisation the model wants:
-  // silence removal (voice activity detection) is on by default in this version and drops
-  // frames, shifting every later time; feat.params asks for batch CMN, which process_utterance
+  // Defaults that do not suit us are turned off. Silence removal (voice activity detection) drops
+  // frames, shifting every later time (and recognised nothing on the shared sample). Noise
+  // removal carries its noise estimate from one utterance to the next, so a reused decoder gave
+  // slightly different alignments and words for the same audio; without it the results are
+  // repeatable, with the same alignment accuracy and, on the shared sample, fewer recognition
+  // errors (4 instead of 7 of 29). feat.params asks for batch CMN, which process_utterance
   // serves by giving the whole utterance at once.
   arguments.insert(arguments.begin(),
                    {"-hmm", model_dir + "/en-us", "-remove_silence", "no", "-remove_noise", "no",
@@ -259,8 +268,7 @@ std::vector<Segment> segments_of(ps_decoder_t* decoder) {
   std::vector<Segment> segments;
   for (ps_seg_t* it = ps_seg_iter(decoder); it != nullptr; it = ps_seg_next(it)) {
     const char* word = ps_seg_word(it);
-    // The grammar's null transitions (around optional silences) come as "(NULL)" segments that
-    // own no frames.
+    // Null transitions, should a grammar have them, come as "(NULL)" segments owning no frames.
     if (word == nullptr || std::string_view(word) == "(NULL)") continue;
     Segment segment;
     segment.word = word;
@@ -291,19 +299,34 @@ struct GrammarPhone {
   int word = -1;
 };
 
-std::string linear_grammar(const std::vector<GrammarPhone>& phones) {
-  std::string jsgf = "#JSGF V1.0;\ngrammar orate_align;\npublic <utterance> = ";
-  if (phones.empty()) return jsgf + std::string(kSilenceWord) + ";\n";
-  jsgf += "[ sil ]";
-  int previous_word = phones.front().word;
-  for (const auto& phone : phones) {
-    if (phone.word != previous_word) jsgf += " [ sil ]";
-    jsgf += ' ';
-    jsgf += to_lower(phone.symbol);
-    previous_word = phone.word;
+struct FsgFree {
+  void operator()(fsg_model_t* fsg) const { fsg_model_free(fsg); }
+};
+
+// The transcript as a chain of states, one phone per transition, with a silence self-loop on
+// the start, the final state and every state between two words: optional (and repeatable)
+// silence between words only. Built directly rather than through JSGF, whose parser in this
+// version leaks its grammar (about 20 kB per call).
+std::unique_ptr<fsg_model_t, FsgFree> linear_grammar(const std::vector<GrammarPhone>& phones,
+                                                      logmath_t* logmath, float language_weight) {
+  const auto n_states = static_cast<int32>(phones.size() + 1);
+  std::unique_ptr<fsg_model_t, FsgFree> fsg(
+      fsg_model_init(kSearchName.data(), logmath, language_weight, n_states));
+  if (!fsg) fail("pocketsphinx aligner: cannot build the alignment grammar");
+  const auto silence_logp = static_cast<int32>(
+      static_cast<double>(logmath_log(logmath, kSilenceProbability)) * language_weight);
+  const int32 silence = fsg_model_word_add(fsg.get(), kSilenceWord.data());
+  fsg_model_trans_add(fsg.get(), 0, 0, silence_logp, silence);
+  for (std::size_t i = 0; i < phones.size(); ++i) {
+    const auto from = static_cast<int32>(i);
+    const int32 word = fsg_model_word_add(fsg.get(), to_lower(phones[i].symbol).c_str());
+    fsg_model_trans_add(fsg.get(), from, from + 1, 0, word);
+    const bool word_ends = i + 1 == phones.size() || phones[i + 1].word != phones[i].word;
+    if (word_ends) fsg_model_trans_add(fsg.get(), from + 1, from + 1, silence_logp, silence);
   }
-  jsgf += " [ sil ];\n";
-  return jsgf;
+  fsg->start_state = 0;
+  fsg->final_state = n_states - 1;
+  return fsg;
 }
 
 // Segments to contiguous phones covering [0, duration], boundary correction applied. Nullopt
@@ -348,14 +371,14 @@ std::optional<AcousticAlignment> to_alignment(const std::vector<Segment>& segmen
   // The front end drops the last partial window: a tail of a frame or two goes to the last
   // item, a longer one (should the decoder stop early) to a silence.
   if (duration - phones.back().end > 2 * kFrameSeconds) add("SIL", -1, phones.back().end, duration);
-  phones.back().end = std::max(duration, phones.back().start);
   phones.front().start = 0.0;
   for (std::size_t i = 1; i < phones.size(); ++i) {
-    const Seconds boundary =
-        std::clamp(phones[i].start + kBoundaryCorrection, phones[i - 1].start, duration);
+    const Seconds boundary = std::clamp(phones[i].start + kBoundaryCorrection,
+                                        std::min(phones[i - 1].start, duration), duration);
     phones[i - 1].end = boundary;
     phones[i].start = boundary;
   }
+  phones.back().end = duration;
   return alignment;
 }
 
@@ -441,7 +464,6 @@ std::optional<AcousticAlignment> align_phones(const audio::AudioBuffer& audio,
   const std::string model_dir = pocketsphinx_model_dir();
   if (audio.samples.empty()) return std::nullopt;
   const auto pcm = to_pcm16(audio);
-  const std::string grammar = linear_grammar(expected);
 
   auto& pool = pool_for("align:" + model_dir, [model_dir] { return make_aligner(model_dir); });
   auto lease = pool.acquire();
@@ -454,7 +476,10 @@ std::optional<AcousticAlignment> align_phones(const audio::AudioBuffer& audio,
       cmd_ln_set_float_r(config, "-beam", beam);
       cmd_ln_set_float_r(config, "-pbeam", beam);
       cmd_ln_set_float_r(config, "-wbeam", beam);
-      if (ps_set_jsgf_string(decoder, kSearchName.data(), grammar.c_str()) < 0 ||
+      auto grammar = linear_grammar(expected, ps_get_logmath(decoder),
+                                    static_cast<float>(cmd_ln_float32_r(config, "-lw")));
+      // The search takes its own reference to the grammar.
+      if (ps_set_fsg(decoder, kSearchName.data(), grammar.get()) < 0 ||
           ps_set_search(decoder, kSearchName.data()) < 0) {
         lease.discard();
         fail("pocketsphinx aligner: the decoder refused the alignment grammar");

@@ -75,3 +75,27 @@ TEST(Arpabet, StressDigitIsSplit) {
 
 }  // namespace
 }  // namespace orate::speech
+
+#include <fstream>
+#include <sstream>
+
+namespace orate::speech {
+namespace {
+
+TEST(Inventory, DocsListEverySymbol) {
+  std::ifstream in(std::string(ORATE_SOURCE_DIR) + "/docs/phonemes.md");
+  ASSERT_TRUE(in) << "docs/phonemes.md missing";
+  std::stringstream doc;
+  doc << in.rdbuf();
+  auto class_name = [](PhonemeClass c) {
+    return c == PhonemeClass::vowel ? "vowel" : c == PhonemeClass::consonant ? "consonant" : "silence";
+  };
+  for (const auto& info : phoneme_inventory()) {
+    std::string row = "| " + std::string(info.symbol) + " | " + class_name(info.phoneme_class) +
+                      " | " + std::string(to_string(info.viseme)) + " | ";
+    EXPECT_NE(doc.str().find(row), std::string::npos) << "docs/phonemes.md lacks the row " << row;
+  }
+}
+
+}  // namespace
+}  // namespace orate::speech

@@ -119,7 +119,9 @@ void expect_contiguous(const AcousticAlignment& alignment, Seconds duration, std
   for (std::size_t i = 0; i < alignment.phones.size(); ++i) {
     const auto& phone = alignment.phones[i];
     EXPECT_GE(phone.end, phone.start) << i;
-    if (i > 0) EXPECT_NEAR(alignment.phones[i - 1].end, phone.start, kTimeEpsilon) << i;
+    if (i > 0) {
+      EXPECT_NEAR(alignment.phones[i - 1].end, phone.start, kTimeEpsilon) << i;
+    }
     if (phone.symbol == "SIL") {
       EXPECT_EQ(phone.word, -1);
       continue;
@@ -273,7 +275,8 @@ TEST_F(SharedSample, RecognitionFindsMostWords) {
                          : std::max(common[i - 1][j], common[i][j - 1]);
     }
   }
-  const double share = static_cast<double>(common.back().back()) / reference.size();
+  const double share = static_cast<double>(common.back().back()) /
+                       static_cast<double>(reference.size());
   RecordProperty("recognised_share", std::to_string(share));
   EXPECT_GE(share, kMinRecognisedShare);
 }

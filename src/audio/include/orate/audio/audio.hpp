@@ -31,7 +31,8 @@ inline constexpr Seconds kMaxInputSeconds = 2.0 * 3600.0;
 // undecodable file.
 AudioBuffer load_audio(const std::filesystem::path& file, int target_rate = kInternalSampleRate);
 
-// Band-limited resampling (libsamplerate, best sinc). Same rate returns a copy.
+// Band-limited resampling (libsamplerate, medium sinc: flat to 6.8 kHz at 16 kHz output, 3x
+// faster than best sinc). Same rate returns a copy.
 AudioBuffer resample(const AudioBuffer& audio, int target_rate);
 
 // Mono 16-bit PCM WAV, written atomically (a temporary file renamed on success).
