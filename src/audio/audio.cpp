@@ -12,6 +12,7 @@
 
 #include "orate/core/error.hpp"
 #include "orate/core/file.hpp"
+#include "orate/core/handle.hpp"
 #include "orate/core/log.hpp"
 
 namespace orate::audio {
@@ -33,15 +34,8 @@ constexpr sf_count_t kChunkFrames = 1 << 16;
 // libsamplerate accepts conversion ratios in [1/256, 256].
 constexpr double kMaxRatio = 256.0;
 
-struct SndfileCloser {
-  void operator()(SNDFILE* file) const { sf_close(file); }
-};
-using SndfileHandle = std::unique_ptr<SNDFILE, SndfileCloser>;
-
-struct SrcDeleter {
-  void operator()(SRC_STATE* state) const { src_delete(state); }
-};
-using SrcHandle = std::unique_ptr<SRC_STATE, SrcDeleter>;
+using SndfileHandle = CHandle<SNDFILE, sf_close>;
+using SrcHandle = CHandle<SRC_STATE, src_delete>;
 
 float finite_or_zero(float sample) {
   return std::isfinite(sample) ? sample : 0.0f;

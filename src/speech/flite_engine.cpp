@@ -10,6 +10,7 @@ cst_voice* register_cmu_us_kal16(const char* voxdir);
 #include <mutex>
 
 #include "orate/core/error.hpp"
+#include "orate/core/handle.hpp"
 
 namespace orate::speech::detail {
 
@@ -44,8 +45,9 @@ FliteOutput flite_synthesize(std::string_view text, const std::string& voice_nam
   std::lock_guard lock(flite_mutex());
   cst_voice* voice = voice_named(voice_name.empty() ? "slt" : voice_name);
   std::string buffer(text);
-  cst_utterance* utt = flite_synth_text(buffer.c_str(), voice);
-  if (!utt) fail("flite: synthesis failed");
+  CHandle<cst_utterance, delete_utterance> owned(flite_synth_text(buffer.c_str(), voice));
+  if (!owned) fail("flite: synthesis failed");
+  cst_utterance* utt = owned.get();
   FliteOutput out;
   cst_wave* wave = utt_wave(utt);
   if (wave) {
@@ -69,7 +71,6 @@ FliteOutput flite_synthesize(std::string_view text, const std::string& voice_nam
     }
     out.segments.push_back(std::move(segment));
   }
-  delete_utterance(utt);
   return out;
 }
 

@@ -28,6 +28,7 @@
 #include <mutex>
 
 #include "orate/core/error.hpp"
+#include "orate/core/handle.hpp"
 
 namespace orate::speech::detail {
 namespace {
@@ -93,15 +94,8 @@ std::mutex& library_mutex() {
   return mutex;
 }
 
-struct DecoderFree {
-  void operator()(ps_decoder_t* decoder) const { ps_free(decoder); }
-};
-using DecoderPtr = std::unique_ptr<ps_decoder_t, DecoderFree>;
-
-struct ConfigFree {
-  void operator()(cmd_ln_t* config) const { cmd_ln_free_r(config); }
-};
-using ConfigPtr = std::unique_ptr<cmd_ln_t, ConfigFree>;
+using DecoderPtr = CHandle<ps_decoder_t, ps_free>;
+using ConfigPtr = CHandle<cmd_ln_t, cmd_ln_free_r>;
 
 // Decoders are kept and lent to one caller at a time; concurrent callers get their own. Loading
 // measured (warm page cache): aligner 7-11 ms, recogniser (language model and 134k-word
