@@ -11,8 +11,8 @@ namespace {
 // readable and diffable.
 double round_time(double t) { return std::round(t * 1e6) / 1e6; }
 
-nlohmann::json floats(const std::vector<float>& values) {
-  auto out = nlohmann::json::array();
+nlohmann::ordered_json floats(const std::vector<float>& values) {
+  auto out = nlohmann::ordered_json::array();
   for (float v : values) {
     double x = v;
     if (x != 0.0 && std::isfinite(x)) {
@@ -24,24 +24,24 @@ nlohmann::json floats(const std::vector<float>& values) {
   return out;
 }
 
-nlohmann::json stats_json(const audio::NormalizationStats& stats) {
+nlohmann::ordered_json stats_json(const audio::NormalizationStats& stats) {
   return {{"mean", floats(stats.mean)}, {"stddev", floats(stats.stddev)}};
 }
 
 }  // namespace
 
-nlohmann::json to_json(const Analysis& analysis, const JsonOptions& options) {
+nlohmann::ordered_json to_json(const Analysis& analysis, const JsonOptions& options) {
   const auto& track = analysis.speech;
-  nlohmann::json out;
+  nlohmann::ordered_json out;
   out["version"] = 1;
   out["duration"] = round_time(track.audio.duration());
   out["language"] = track.language;
   out["text"] = analysis.text;
   out["source"] = std::string(to_string(analysis.source));
   out["confidence"] = std::round(analysis.confidence * 1000) / 1000;
-  auto& phonemes = out["phonemes"] = nlohmann::json::array();
+  auto& phonemes = out["phonemes"] = nlohmann::ordered_json::array();
   for (const auto& p : track.phonemes) {
-    nlohmann::json item{{"symbol", p.value.symbol},
+    nlohmann::ordered_json item{{"symbol", p.value.symbol},
                         {"start", round_time(p.start)},
                         {"end", round_time(p.end)},
                         {"viseme", std::string(speech::to_string(speech::viseme_of(p.value.symbol)))}};
@@ -49,7 +49,7 @@ nlohmann::json to_json(const Analysis& analysis, const JsonOptions& options) {
     if (p.value.word >= 0) item["word"] = p.value.word;
     phonemes.push_back(std::move(item));
   }
-  auto& words = out["words"] = nlohmann::json::array();
+  auto& words = out["words"] = nlohmann::ordered_json::array();
   for (const auto& w : track.words) {
     words.push_back({{"text", w.value.text},
                      {"start", round_time(w.start)},
@@ -57,7 +57,7 @@ nlohmann::json to_json(const Analysis& analysis, const JsonOptions& options) {
                      {"text_begin", w.value.text_begin},
                      {"text_end", w.value.text_end}});
   }
-  auto& phrases = out["phrases"] = nlohmann::json::array();
+  auto& phrases = out["phrases"] = nlohmann::ordered_json::array();
   for (const auto& p : analysis.phrases) {
     phrases.push_back({{"text", p.text},
                        {"start", round_time(p.start)},
@@ -66,16 +66,16 @@ nlohmann::json to_json(const Analysis& analysis, const JsonOptions& options) {
                        {"text_end", p.text_end}});
   }
   // Filled by the text-analysis stage.
-  out["semantic"] = nlohmann::json::array();
-  out["intentions"] = nlohmann::json::array();
+  out["semantic"] = nlohmann::ordered_json::array();
+  out["intentions"] = nlohmann::ordered_json::array();
 
   const auto& f = analysis.features;
-  nlohmann::json features{{"fps", f.fps},
+  nlohmann::ordered_json features{{"fps", f.fps},
                           {"frame_count", f.frame_count},
                           {"start_time", round_time(f.start_time)}};
-  auto& onsets = features["onsets"] = nlohmann::json::array();
+  auto& onsets = features["onsets"] = nlohmann::ordered_json::array();
   for (auto t : f.onsets) onsets.push_back(round_time(t));
-  auto& accents = features["accents"] = nlohmann::json::array();
+  auto& accents = features["accents"] = nlohmann::ordered_json::array();
   for (const auto& a : f.accents)
     accents.push_back({{"time", round_time(a.time)}, {"strength", std::round(a.strength * 1e4) / 1e4}});
   if (options.frame_features) {

@@ -102,11 +102,12 @@ SpeechTrack TrackBuilder::finish(std::string language, const std::vector<text::T
 
   // Stress: where the timed stream has none, take it from the engine's phonemiser when the
   // token's phonemes match it one to one.
+  std::vector<std::vector<Flat*>> by_token(tokens.size());
+  for (auto& f : flat) {
+    if (f.token >= 0 && f.token < token_count) by_token[f.token].push_back(&f);
+  }
   for (int t = 0; t < token_count && t < static_cast<int>(expected.size()); ++t) {
-    std::vector<Flat*> mine;
-    for (auto& f : flat) {
-      if (f.token == t) mine.push_back(&f);
-    }
+    const auto& mine = by_token[t];
     if (mine.size() != expected[t].size()) continue;
     for (std::size_t k = 0; k < mine.size(); ++k) {
       auto& phoneme = mine[k]->phoneme;

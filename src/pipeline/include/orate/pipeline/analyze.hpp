@@ -61,6 +61,6 @@ struct JsonOptions {
 
 // The timeline JSON of DESIGN.md: duration, language, phonemes, words, phrases, semantic,
 // intentions, plus source, confidence and features.
-nlohmann::json to_json(const Analysis& analysis, const JsonOptions& options = {});
+nlohmann::ordered_json to_json(const Analysis& analysis, const JsonOptions& options = {});
 
 }  // namespace orate::pipeline
