@@ -316,8 +316,15 @@ int main(int argc, char** argv) {
     auto recognized = recognize(audio::load_audio(sample + "tts.wav"));
     int n = 0;
     double e = word_errors(transcript, recognized.text, n);
-    std::printf("- shared TTS sample: WER %.1f%% (%d words): \"%s\"\n", 100.0 * e / n, n,
-                recognized.text.c_str());
+    std::printf("- shared TTS sample, against tts.txt as written: WER %.1f%% (%d words)\n",
+                100.0 * e / n, n);
+    // The words as spoken: a recogniser writes "TTS" as "t t s" and 2023 as words.
+    const char* spoken =
+        "nice to meet you all this is a t t s synthesized audio for the diffuse style gesture "
+        "plus entry to the genea challenge twenty twenty three demo video";
+    e = word_errors(spoken, recognized.text, n);
+    std::printf("- shared TTS sample, against its spoken form: WER %.1f%% (%d words): \"%s\"\n",
+                100.0 * e / n, n, recognized.text.c_str());
   }
   return 0;
 }
