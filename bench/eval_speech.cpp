@@ -8,14 +8,13 @@
 //   - recognition word error rate.
 //
 //   eval_speech [--data DIR]      (DIR: the shared data folder; default ../shared/data)
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -45,12 +44,9 @@ const char* kEnglish[] = {
 };
 
 const char* kMandarin[] = {
-    "今天天气很好，我们一起去公园散步吧。",
-    "你好，我有三个想法，想和大家分享一下。",
-    "请向左转，然后一直往前走大约两百米。",
-    "谢谢你们今天来参加我们的会议。",
-    "为什么这个问题这么难回答呢？",
-    "我最喜欢的数字是七，我哥哥喜欢四十二。",
+    "今天天气很好，我们一起去公园散步吧。", "你好，我有三个想法，想和大家分享一下。",
+    "请向左转，然后一直往前走大约两百米。", "谢谢你们今天来参加我们的会议。",
+    "为什么这个问题这么难回答呢？",         "我最喜欢的数字是七，我哥哥喜欢四十二。",
 };
 
 struct Stats {
@@ -148,7 +144,8 @@ double word_errors(const std::string& reference, const std::string& hypothesis, 
   for (std::size_t j = 0; j <= h.size(); ++j) d[0][j] = static_cast<int>(j);
   for (std::size_t i = 1; i <= r.size(); ++i)
     for (std::size_t j = 1; j <= h.size(); ++j)
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (r[i - 1] != h[j - 1])});
+      d[i][j] =
+          std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (r[i - 1] != h[j - 1])});
   length = static_cast<int>(r.size());
   return d[r.size()][h.size()];
 }
@@ -233,9 +230,11 @@ int main(int argc, char** argv) {
     words.print("espeak cmn f3 150 wpm, dtw, words");
     coverage["espeak cmn f3 150 wpm, dtw"] = covered / static_cast<double>(std::size(kMandarin));
   }
-  std::printf("\nPhoneme boundaries are compared in words whose phoneme counts agree; share of "
-              "words compared:\n\n");
-  for (const auto& [name, share] : coverage) std::printf("- %s: %.0f%%\n", name.c_str(), share * 100);
+  std::printf(
+      "\nPhoneme boundaries are compared in words whose phoneme counts agree; share of "
+      "words compared:\n\n");
+  for (const auto& [name, share] : coverage)
+    std::printf("- %s: %.0f%%\n", name.c_str(), share * 100);
   std::printf("\nAlignment speed (English, both methods): %.3f s of compute per s of audio\n",
               align_seconds / audio_seconds);
 
@@ -244,19 +243,20 @@ int main(int argc, char** argv) {
     return std::count_if(stats.errors.begin(), stats.errors.end(),
                          [&](double c) { return c >= threshold; });
   };
-  std::printf("- at the default threshold 0.5: %td of %zu right transcripts refused, %td of %zu "
-              "wrong ones accepted\n",
-              static_cast<std::ptrdiff_t>(matched_confidence.errors.size()) -
-                  count_at_least(matched_confidence, 0.5),
-              matched_confidence.errors.size(), count_at_least(mismatched_confidence, 0.5),
-              mismatched_confidence.errors.size());
+  std::printf(
+      "- at the default threshold 0.5: %td of %zu right transcripts refused, %td of %zu "
+      "wrong ones accepted\n",
+      static_cast<std::ptrdiff_t>(matched_confidence.errors.size()) -
+          count_at_least(matched_confidence, 0.5),
+      matched_confidence.errors.size(), count_at_least(mismatched_confidence, 0.5),
+      mismatched_confidence.errors.size());
   std::printf("- right: mean %.2f, min %.2f (n=%zu)\n", matched_confidence.mean(),
               *std::min_element(matched_confidence.errors.begin(), matched_confidence.errors.end()),
               matched_confidence.errors.size());
-  std::printf("- wrong: mean %.2f, max %.2f (n=%zu)\n", mismatched_confidence.mean(),
-              *std::max_element(mismatched_confidence.errors.begin(),
-                                mismatched_confidence.errors.end()),
-              mismatched_confidence.errors.size());
+  std::printf(
+      "- wrong: mean %.2f, max %.2f (n=%zu)\n", mismatched_confidence.mean(),
+      *std::max_element(mismatched_confidence.errors.begin(), mismatched_confidence.errors.end()),
+      mismatched_confidence.errors.size());
 
   std::printf("\n## Gentle alignment of the shared TTS sample (ms)\n\n");
   std::string sample = data + "/speech/tts-alignment-sample/";

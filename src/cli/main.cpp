@@ -1,7 +1,6 @@
 // orate: text and speech to avatar animation. This file only parses options and calls
 // pipeline/; every error reaches the user as one line on stderr and a non-zero exit status.
 #include <CLI/CLI.hpp>
-
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -55,8 +54,8 @@ std::string extension_of(const std::string& path) {
 }
 
 // Checks every output before any work is done, so a bad path fails fast and leaves nothing.
-void check_outputs(const std::vector<std::string>& outputs,
-                   const std::vector<std::string>& formats, const std::string& command) {
+void check_outputs(const std::vector<std::string>& outputs, const std::vector<std::string>& formats,
+                   const std::string& command) {
   if (outputs.empty()) fail("{}: give an output file with -o", command);
   for (const auto& output : outputs) {
     auto ext = extension_of(output);
@@ -115,10 +114,12 @@ struct Options {
 };
 
 void add_voice_options(CLI::App& command, Options& o) {
-  command.add_option("--lang", o.language, "language (espeak code: en-us, cmn, de, ...); "
-                                           "default: detected from the text");
-  command.add_option("--voice", o.voice, "espeak voice variant (f3, m1, ...) or flite voice "
-                                         "(slt, kal); default: the language's own");
+  command.add_option("--lang", o.language,
+                     "language (espeak code: en-us, cmn, de, ...); "
+                     "default: detected from the text");
+  command.add_option("--voice", o.voice,
+                     "espeak voice variant (f3, m1, ...) or flite voice "
+                     "(slt, kal); default: the language's own");
   command.add_option("--engine", o.engine, "TTS engine: espeak or flite (English)")
       ->capture_default_str();
   command.add_option("--rate", o.rate, "speaking rate in words per minute [80, 450]")
@@ -129,9 +130,10 @@ void add_voice_options(CLI::App& command, Options& o) {
 void add_align_options(CLI::App& command, Options& o) {
   command.add_option("--method", o.method, "alignment method: auto, acoustic (English) or dtw")
       ->capture_default_str();
-  command.add_option("--min-confidence", o.min_confidence,
-                     "below this alignment confidence the transcript is taken not to match "
-                     "[0, 1]")
+  command
+      .add_option("--min-confidence", o.min_confidence,
+                  "below this alignment confidence the transcript is taken not to match "
+                  "[0, 1]")
       ->capture_default_str();
   command.add_flag("--allow-mismatch", o.allow_mismatch,
                    "warn instead of failing when the transcript does not match the audio");
@@ -190,8 +192,9 @@ int main(int argc, char** argv) {
   auto* align = app.add_subcommand("align", "align speech with its transcript");
   align->add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3")->required();
   add_text_options(*align, o.text, true);
-  align->add_option("--lang", o.language, "language of the speech (espeak code); default: "
-                                          "detected from the transcript");
+  align->add_option("--lang", o.language,
+                    "language of the speech (espeak code); default: "
+                    "detected from the transcript");
   add_align_options(*align, o);
   align->add_option("-o,--output", o.outputs, "alignment.json")->required();
 
@@ -214,7 +217,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::string command = app.get_subcommands().empty() ? "orate" : "orate " + app.get_subcommands().front()->get_name();
+    std::string command = app.get_subcommands().empty()
+                              ? "orate"
+                              : "orate " + app.get_subcommands().front()->get_name();
     std::cerr << "orate: error: " << e.what() << " (see " << command << " --help)\n";
     return kExitUsage;
   }

@@ -19,11 +19,21 @@ spdlog::logger& logger() {
 void set_level(Level level) {
   auto& logger = detail::logger();
   switch (level) {
-    case Level::debug: logger.set_level(spdlog::level::debug); break;
-    case Level::info: logger.set_level(spdlog::level::info); break;
-    case Level::warn: logger.set_level(spdlog::level::warn); break;
-    case Level::error: logger.set_level(spdlog::level::err); break;
-    case Level::off: logger.set_level(spdlog::level::off); break;
+    case Level::debug:
+      logger.set_level(spdlog::level::debug);
+      break;
+    case Level::info:
+      logger.set_level(spdlog::level::info);
+      break;
+    case Level::warn:
+      logger.set_level(spdlog::level::warn);
+      break;
+    case Level::error:
+      logger.set_level(spdlog::level::err);
+      break;
+    case Level::off:
+      logger.set_level(spdlog::level::off);
+      break;
   }
 }
 

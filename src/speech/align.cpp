@@ -89,12 +89,11 @@ Warp warp_to(const audio::AudioBuffer& audio, std::string_view transcript,
   auto query = warp_features(audio);
   // A quarter of the length, between 1 s and 20 s: wide enough for pauses the synthetic
   // rendering lacks, narrow enough to bound memory (frames x band bytes).
-  int radius = static_cast<int>(std::clamp(0.25 * std::max(reference.frames, query.frames),
-                                           1.0 * kWarpFps, 20.0 * kWarpFps));
+  int radius = static_cast<int>(
+      std::clamp(0.25 * std::max(reference.frames, query.frames), 1.0 * kWarpFps, 20.0 * kWarpFps));
   warp.path = detail::dtw(reference, query, radius);
   double rank = detail::mean_partner_rank(reference, query, warp.path, kRankSamples);
-  warp.confidence =
-      std::clamp((kUnrelatedRank - rank) / (kUnrelatedRank - kMatchedRank), 0.0, 1.0);
+  warp.confidence = std::clamp((kUnrelatedRank - rank) / (kUnrelatedRank - kMatchedRank), 0.0, 1.0);
   log::info("warp: mean partner rank {:.3f}, confidence {:.2f}", rank, warp.confidence);
   return warp;
 }
@@ -143,13 +142,13 @@ std::vector<detail::WordToAlign> pronunciations(const SpeechTrack& synthetic) {
   for (std::size_t w = 0; w < synthetic.words.size(); ++w) {
     auto entries = detail::CmuDictionary::instance().lookup(synthetic.words[w].value.text);
     if (!entries.empty()) {
-      for (const auto& phone : entries.front()) words[w].phones.push_back(parse_arpabet(phone).symbol);
+      for (const auto& phone : entries.front())
+        words[w].phones.push_back(parse_arpabet(phone).symbol);
     }
   }
   for (const auto& p : synthetic.phonemes) {
-    if (p.value.word >= 0 && detail::CmuDictionary::instance()
-                                 .lookup(synthetic.words[p.value.word].value.text)
-                                 .empty())
+    if (p.value.word >= 0 &&
+        detail::CmuDictionary::instance().lookup(synthetic.words[p.value.word].value.text).empty())
       words[p.value.word].phones.push_back(p.value.symbol);
   }
   return words;
@@ -188,8 +187,8 @@ SpeechTrack acoustic_track(const detail::AcousticAlignment& aligned, const Speec
     if (word_index[w] < 0) continue;
     std::vector<int> stresses;
     for (const auto& p : synthetic.phonemes) {
-      if (p.value.word == static_cast<int>(w) && find_phoneme(p.value.symbol)->phoneme_class ==
-                                                     PhonemeClass::vowel)
+      if (p.value.word == static_cast<int>(w) &&
+          find_phoneme(p.value.symbol)->phoneme_class == PhonemeClass::vowel)
         stresses.push_back(p.value.stress);
     }
     std::size_t k = 0;
@@ -216,9 +215,12 @@ void check_audio(const audio::AudioBuffer& audio) {
 
 std::string_view to_string(AlignMethod method) {
   switch (method) {
-    case AlignMethod::automatic: return "automatic";
-    case AlignMethod::acoustic: return "acoustic";
-    case AlignMethod::dtw: return "dtw";
+    case AlignMethod::automatic:
+      return "automatic";
+    case AlignMethod::acoustic:
+      return "acoustic";
+    case AlignMethod::dtw:
+      return "dtw";
   }
   return "automatic";
 }
@@ -234,8 +236,7 @@ Alignment align(const audio::AudioBuffer& input, std::string_view transcript,
   AlignMethod method = options.method;
   if (method == AlignMethod::automatic) method = english ? AlignMethod::acoustic : AlignMethod::dtw;
   if (method == AlignMethod::acoustic && !english)
-    fail("acoustic alignment is for English only, not '{}'; use the dtw method",
-         options.language);
+    fail("acoustic alignment is for English only, not '{}'; use the dtw method", options.language);
 
   auto warp = warp_to(audio, transcript, options.language);
   Alignment result;

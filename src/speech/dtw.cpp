@@ -33,7 +33,9 @@ WarpPath dtw(const FeatureMatrix& reference, const FeatureMatrix& query, int ban
   const int radius = std::max(band_radius, 2);
   // Row i of the band covers query frames [lo(i), hi(i)).
   auto lo = [&](int i) { return std::max(0, static_cast<int>(std::floor(i * slope)) - radius); };
-  auto hi = [&](int i) { return std::min(m, static_cast<int>(std::ceil((i + 1) * slope)) + radius); };
+  auto hi = [&](int i) {
+    return std::min(m, static_cast<int>(std::ceil((i + 1) * slope)) + radius);
+  };
   const int width = std::min(m, static_cast<int>(std::ceil(slope)) + 2 * radius + 2);
   constexpr float kInf = std::numeric_limits<float>::infinity();
 

@@ -40,8 +40,8 @@ int synth_callback(short* samples, int count, espeak_EVENT* events) {
   for (auto* ev = events; ev->type != espeakEVENT_LIST_TERMINATED; ++ev) {
     EspeakEvent event{};
     // audio_position is in ms; convert at the engine's rate.
-    event.sample = static_cast<int>(static_cast<long long>(ev->audio_position) * out.sample_rate /
-                                    1000);
+    event.sample =
+        static_cast<int>(static_cast<long long>(ev->audio_position) * out.sample_rate / 1000);
     event.text_position = std::max(0, ev->text_position - 1);
     event.length = ev->length;
     switch (ev->type) {
@@ -88,9 +88,8 @@ Engine& engine() {
     std::sort(e.languages.begin(), e.languages.end());
     e.languages.erase(std::unique(e.languages.begin(), e.languages.end()), e.languages.end());
     std::error_code ec;
-    for (const auto& entry :
-         std::filesystem::directory_iterator(std::filesystem::path(e.data_path) / "voices" / "!v",
-                                             ec)) {
+    for (const auto& entry : std::filesystem::directory_iterator(
+             std::filesystem::path(e.data_path) / "voices" / "!v", ec)) {
       if (entry.is_regular_file()) e.variants.push_back(entry.path().filename().string());
     }
     std::sort(e.variants.begin(), e.variants.end());

@@ -39,7 +39,9 @@ cst_voice* voice_named(const std::string& name) {
 
 }  // namespace
 
-std::vector<std::string> flite_voices() { return {"kal", "slt"}; }
+std::vector<std::string> flite_voices() {
+  return {"kal", "slt"};
+}
 
 FliteOutput flite_synthesize(std::string_view text, const std::string& voice_name) {
   std::lock_guard lock(flite_mutex());

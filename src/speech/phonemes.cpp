@@ -12,6 +12,8 @@ using enum Viseme;
 constexpr auto V = PhonemeClass::vowel;
 constexpr auto C = PhonemeClass::consonant;
 
+// The tables read best aligned by hand.
+// clang-format off
 constexpr std::array kInventory = {
     PhonemeInfo{"SIL", PhonemeClass::silence, silence, "(pause)"},
     // ARPAbet vowels
@@ -126,6 +128,8 @@ constexpr EspeakEntry kGeneric[] = {
     {"B", {"V"}},    {"Q", {"G"}},    {"c", {"K"}},    {"?", {"T"}},    {"pf", {"P", "F"}},
 };
 
+// clang-format on
+
 using Table = std::unordered_map<std::string_view, const EspeakEntry*>;
 
 template <std::size_t N>
@@ -179,26 +183,43 @@ std::vector<std::string_view> symbols_of(const EspeakEntry& entry) {
 
 std::string_view to_string(Viseme viseme) {
   switch (viseme) {
-    case silence: return "silence";
-    case bilabial: return "bilabial";
-    case labiodental: return "labiodental";
-    case dental: return "dental";
-    case alveolar: return "alveolar";
-    case sibilant: return "sibilant";
-    case postalveolar: return "postalveolar";
-    case velar: return "velar";
-    case glottal: return "glottal";
-    case rhotic: return "rhotic";
-    case palatal: return "palatal";
-    case rounded_vowel: return "rounded_vowel";
-    case open_vowel: return "open_vowel";
-    case mid_vowel: return "mid_vowel";
-    case close_vowel: return "close_vowel";
+    case silence:
+      return "silence";
+    case bilabial:
+      return "bilabial";
+    case labiodental:
+      return "labiodental";
+    case dental:
+      return "dental";
+    case alveolar:
+      return "alveolar";
+    case sibilant:
+      return "sibilant";
+    case postalveolar:
+      return "postalveolar";
+    case velar:
+      return "velar";
+    case glottal:
+      return "glottal";
+    case rhotic:
+      return "rhotic";
+    case palatal:
+      return "palatal";
+    case rounded_vowel:
+      return "rounded_vowel";
+    case open_vowel:
+      return "open_vowel";
+    case mid_vowel:
+      return "mid_vowel";
+    case close_vowel:
+      return "close_vowel";
   }
   return "silence";
 }
 
-std::span<const PhonemeInfo> phoneme_inventory() { return kInventory; }
+std::span<const PhonemeInfo> phoneme_inventory() {
+  return kInventory;
+}
 
 const PhonemeInfo* find_phoneme(std::string_view symbol) {
   for (const auto& info : kInventory) {

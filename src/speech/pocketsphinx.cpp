@@ -61,9 +61,9 @@ constexpr std::array<double, 3> kAlignBeams = {1e-60, 1e-120, 1e-200};
 // The 39 ARPAbet phones of cmudict-en-us.dict: the en-us model's CI phones less SIL and the
 // noise models.
 constexpr std::array<std::string_view, 39> kPhones = {
-    "AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D",  "DH", "EH", "ER", "EY",
-    "F",  "G",  "HH", "IH", "IY", "JH", "K",  "L",  "M",  "N",  "NG", "OW", "OY",
-    "P",  "R",  "S",  "SH", "T",  "TH", "UH", "UW", "V",  "W",  "Y",  "Z",  "ZH"};
+    "AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D", "DH", "EH", "ER", "EY",
+    "F",  "G",  "HH", "IH", "IY", "JH", "K",  "L",  "M", "N",  "NG", "OW", "OY",
+    "P",  "R",  "S",  "SH", "T",  "TH", "UH", "UW", "V", "W",  "Y",  "Z",  "ZH"};
 
 // The aligner dictionary's word for the optional silence between words (phone SIL).
 constexpr std::string_view kSilenceWord = "sil";
@@ -174,14 +174,15 @@ DecoderPtr make_decoder(const std::string& model_dir, std::vector<std::string> a
   // on every decoder).
   static std::once_flag quiet;
   std::call_once(quiet, [] { err_set_logfp(nullptr); });
-  ConfigPtr config(cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()),
-                                  argv.data(), TRUE));
+  ConfigPtr config(
+      cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), TRUE));
   if (!config) fail("pocketsphinx: invalid decoder configuration");
   DecoderPtr decoder(ps_init(config.get()));  // the decoder holds its own reference
   if (!decoder) {
-    fail("{}: pocketsphinx cannot load the en-us model from this folder (reinstall "
-         "pocketsphinx-en-us or set ORATE_POCKETSPHINX_MODEL_DIR)",
-         model_dir);
+    fail(
+        "{}: pocketsphinx cannot load the en-us model from this folder (reinstall "
+        "pocketsphinx-en-us or set ORATE_POCKETSPHINX_MODEL_DIR)",
+        model_dir);
   }
   return decoder;
 }
@@ -223,8 +224,8 @@ DecoderPtr make_aligner(const std::string& model_dir) {
 }
 
 DecoderPtr make_recognizer(const std::string& model_dir) {
-  return make_decoder(model_dir, {"-lm", model_dir + "/en-us.lm.bin", "-dict",
-                                  model_dir + "/cmudict-en-us.dict"});
+  return make_decoder(
+      model_dir, {"-lm", model_dir + "/en-us.lm.bin", "-dict", model_dir + "/cmudict-en-us.dict"});
 }
 
 std::vector<int16_t> to_pcm16(const audio::AudioBuffer& audio) {
@@ -302,7 +303,7 @@ struct FsgFree {
 // silence between words only. Built directly rather than through JSGF, whose parser in this
 // version leaks its grammar (about 20 kB per call).
 std::unique_ptr<fsg_model_t, FsgFree> linear_grammar(const std::vector<GrammarPhone>& phones,
-                                                      logmath_t* logmath, float language_weight) {
+                                                     logmath_t* logmath, float language_weight) {
   const auto n_states = static_cast<int32>(phones.size() + 1);
   std::unique_ptr<fsg_model_t, FsgFree> fsg(
       fsg_model_init(kSearchName.data(), logmath, language_weight, n_states));
@@ -388,14 +389,16 @@ std::string pocketsphinx_model_dir() {
 #endif
   }
   if (dir.empty()) {
-    fail("pocketsphinx: no model folder known (set ORATE_POCKETSPHINX_MODEL_DIR to the folder "
-         "holding en-us/)");
+    fail(
+        "pocketsphinx: no model folder known (set ORATE_POCKETSPHINX_MODEL_DIR to the folder "
+        "holding en-us/)");
   }
   std::error_code error;
   if (!std::filesystem::exists(std::filesystem::path(dir) / "en-us" / "mdef", error)) {
-    fail("{}: not a pocketsphinx model folder (en-us/mdef missing; install pocketsphinx-en-us "
-         "or set ORATE_POCKETSPHINX_MODEL_DIR)",
-         dir);
+    fail(
+        "{}: not a pocketsphinx model folder (en-us/mdef missing; install pocketsphinx-en-us "
+        "or set ORATE_POCKETSPHINX_MODEL_DIR)",
+        dir);
   }
   return dir;
 }
@@ -449,8 +452,8 @@ std::optional<AcousticAlignment> align_phones(const audio::AudioBuffer& audio,
     for (const auto& phone : words[w].phones) {
       std::string symbol = canonical_phone(phone);
       if (std::find(kPhones.begin(), kPhones.end(), symbol) == kPhones.end()) {
-        fail("pocketsphinx aligner: word {} has phone '{}', which the en-us model does not know",
-             w, phone);
+        fail("pocketsphinx aligner: word {} has phone '{}', which the en-us model does not know", w,
+             phone);
       }
       expected.push_back({std::move(symbol), static_cast<int>(w)});
     }

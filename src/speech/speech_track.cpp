@@ -23,8 +23,7 @@ void check_track(const SpeechTrack& track) {
       fail("speech track: phoneme {} starts at {:.3f} s, expected {:.3f} s", i, p.start, cursor);
     if (p.end <= p.start) fail("speech track: phoneme {} has no duration", i);
     if (p.value.word >= static_cast<int>(track.words.size()))
-      fail("speech track: phoneme {} refers to word {} of {}", i, p.value.word,
-           track.words.size());
+      fail("speech track: phoneme {} refers to word {} of {}", i, p.value.word, track.words.size());
     cursor = p.end;
   }
   if (!track.phonemes.empty() && std::abs(cursor - duration) > kTimeTolerance + 0.001)

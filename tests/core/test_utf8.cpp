@@ -17,12 +17,12 @@ TEST(Utf8, InvalidSequencesAreFoundAtTheirOffset) {
     std::size_t offset;
   };
   const Case cases[] = {
-      {"ab\xFF", 2},           // not a lead byte
-      {"a\xC3", 1},            // truncated two-byte sequence
-      {"\xC0\xAF", 0},         // overlong '/'
-      {"x\xED\xA0\x80", 1},    // UTF-16 surrogate
-      {"\xF4\x90\x80\x80", 0}, // above U+10FFFF
-      {"ok\xE4\xBD", 2},       // truncated three-byte sequence
+      {"ab\xFF", 2},            // not a lead byte
+      {"a\xC3", 1},             // truncated two-byte sequence
+      {"\xC0\xAF", 0},          // overlong '/'
+      {"x\xED\xA0\x80", 1},     // UTF-16 surrogate
+      {"\xF4\x90\x80\x80", 0},  // above U+10FFFF
+      {"ok\xE4\xBD", 2},        // truncated three-byte sequence
   };
   for (const auto& c : cases) {
     auto bad = first_invalid(c.bytes);

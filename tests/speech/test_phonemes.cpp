@@ -11,8 +11,8 @@ TEST(Inventory, HasTheArpabetSetAndUniqueSymbols) {
   std::set<std::string_view> symbols;
   for (const auto& info : phoneme_inventory()) EXPECT_TRUE(symbols.insert(info.symbol).second);
   for (auto s : {"AA", "AE", "AH", "AO", "AW", "AY", "B", "CH", "D", "DH", "EH", "ER", "EY", "F",
-                 "G", "HH", "IH", "IY", "JH", "K", "L", "M", "N", "NG", "OW", "OY", "P", "R", "S",
-                 "SH", "T", "TH", "UH", "UW", "V", "W", "Y", "Z", "ZH", "SIL"})
+                 "G",  "HH", "IH", "IY", "JH", "K",  "L", "M",  "N", "NG", "OW", "OY", "P",  "R",
+                 "S",  "SH", "T",  "TH", "UH", "UW", "V", "W",  "Y", "Z",  "ZH", "SIL"})
     EXPECT_TRUE(symbols.count(s)) << s;
 }
 
@@ -36,19 +36,20 @@ TEST(FromEspeak, EnglishMnemonics) {
   EXPECT_EQ(from_espeak("tS", "en-us"), V{"CH"});
   EXPECT_EQ(from_espeak("dZ", "en-us"), V{"JH"});
   EXPECT_EQ(from_espeak("aI", "en-us"), V{"AY"});
-  EXPECT_EQ(from_espeak("@2", "en-us"), V{"AH"});    // variant digit stripped
-  EXPECT_EQ(from_espeak("t#", "en-us"), V{"T"});     // flapped t
+  EXPECT_EQ(from_espeak("@2", "en-us"), V{"AH"});  // variant digit stripped
+  EXPECT_EQ(from_espeak("t#", "en-us"), V{"T"});   // flapped t
   EXPECT_EQ(from_espeak("A@", "en-us"), (V{"AA", "R"}));
   EXPECT_EQ(from_espeak("D", "en-us"), V{"DH"});
 }
 
 TEST(FromEspeak, PseudoPhonemesAreDropped) {
-  for (auto m : {"_", "_:", "_|", ";", "(en)", "(cmn)"}) EXPECT_TRUE(from_espeak(m, "en-us").empty()) << m;
+  for (auto m : {"_", "_:", "_|", ";", "(en)", "(cmn)"})
+    EXPECT_TRUE(from_espeak(m, "en-us").empty()) << m;
 }
 
 TEST(FromEspeak, MandarinMnemonics) {
   using V = std::vector<std::string_view>;
-  EXPECT_EQ(from_espeak("p", "cmn"), V{"B"});   // unaspirated b
+  EXPECT_EQ(from_espeak("p", "cmn"), V{"B"});  // unaspirated b
   EXPECT_EQ(from_espeak("ph", "cmn"), V{"P"});
   EXPECT_EQ(from_espeak("ts.h", "cmn"), V{"CH"});
   EXPECT_EQ(from_espeak("tsh", "cmn"), V{"TS"});
@@ -88,7 +89,9 @@ TEST(Inventory, DocsListEverySymbol) {
   std::stringstream doc;
   doc << in.rdbuf();
   auto class_name = [](PhonemeClass c) {
-    return c == PhonemeClass::vowel ? "vowel" : c == PhonemeClass::consonant ? "consonant" : "silence";
+    return c == PhonemeClass::vowel       ? "vowel"
+           : c == PhonemeClass::consonant ? "consonant"
+                                          : "silence";
   };
   for (const auto& info : phoneme_inventory()) {
     std::string row = "| " + std::string(info.symbol) + " | " + class_name(info.phoneme_class) +

@@ -1,15 +1,13 @@
 // The pocketsphinx aligner and recogniser on real data: the shared 9.3 s TTS sample
 // (speech/tts-alignment-sample: tts.wav, tts.txt, and a Gentle alignment in tts_align.txt).
-#include "pocketsphinx.hpp"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
@@ -17,6 +15,7 @@
 
 #include "orate/audio/audio.hpp"
 #include "orate/core/error.hpp"
+#include "pocketsphinx.hpp"
 #include "test_data.hpp"
 
 namespace orate::speech::detail {
@@ -40,14 +39,28 @@ struct SpokenWord {
 
 const std::vector<SpokenWord>& sample_transcript() {
   static const std::vector<SpokenWord> words = {
-      {"Nice", {}},      {"to", {}},         {"meet", {}},
-      {"you", {}},       {"all", {}},        {"this", {}},
-      {"is", {}},        {"a", {}},          {"TTS", {"tee", "tee", "s"}},
-      {"synthesized", {}}, {"audio", {}},    {"for", {}},
-      {"The", {}},       {"DiffuseStyleGesture+", {"diffuse", "style", "gesture", "plus"}},
-      {"entry", {}},     {"to", {}},         {"the", {}},
-      {"GENEA", {"jenny", "a"}}, {"Challenge", {}},
-      {"2023", {"twenty", "twenty", "three"}}, {"demo", {}}, {"video", {}}};
+      {"Nice", {}},
+      {"to", {}},
+      {"meet", {}},
+      {"you", {}},
+      {"all", {}},
+      {"this", {}},
+      {"is", {}},
+      {"a", {}},
+      {"TTS", {"tee", "tee", "s"}},
+      {"synthesized", {}},
+      {"audio", {}},
+      {"for", {}},
+      {"The", {}},
+      {"DiffuseStyleGesture+", {"diffuse", "style", "gesture", "plus"}},
+      {"entry", {}},
+      {"to", {}},
+      {"the", {}},
+      {"GENEA", {"jenny", "a"}},
+      {"Challenge", {}},
+      {"2023", {"twenty", "twenty", "three"}},
+      {"demo", {}},
+      {"video", {}}};
   return words;
 }
 
@@ -211,9 +224,9 @@ TEST_F(SharedSample, AlignsCloseToGentle) {
 TEST_F(SharedSample, WrongTranscriptScoresClearlyLower) {
   auto right = align_phones(audio_, to_align(sample_transcript()));
   ASSERT_TRUE(right);
-  const std::vector<std::string> other = {"the", "quick", "brown", "fox", "jumps", "over", "the",
-                                          "lazy", "dog", "she", "sells", "seashells", "by",
-                                          "the", "seashore"};
+  const std::vector<std::string> other = {"the",   "quick",     "brown", "fox", "jumps",
+                                          "over",  "the",       "lazy",  "dog", "she",
+                                          "sells", "seashells", "by",    "the", "seashore"};
   auto wrong = align_phones(audio_, to_align(other));
   if (wrong) {
     RecordProperty("right_score", std::to_string(right->mean_frame_score));
@@ -275,8 +288,8 @@ TEST_F(SharedSample, RecognitionFindsMostWords) {
                          : std::max(common[i - 1][j], common[i][j - 1]);
     }
   }
-  const double share = static_cast<double>(common.back().back()) /
-                       static_cast<double>(reference.size());
+  const double share =
+      static_cast<double>(common.back().back()) / static_cast<double>(reference.size());
   RecordProperty("recognised_share", std::to_string(share));
   EXPECT_GE(share, kMinRecognisedShare);
 }

@@ -5,9 +5,9 @@
 //   auto mel = features.log_mel_frame(i);             // span of n_mels floats
 //   float f0 = features.f0[i];                        // Hz, 0 where unvoiced
 //
-// Frame i is centred at start_time + i / fps. Features of a chunk of a longer stream can be computed
-// alone (set start_time to the chunk's offset): nothing depends on audio outside the chunk beyond
-// the analysis window.
+// Frame i is centred at start_time + i / fps. Features of a chunk of a longer stream can be
+// computed alone (set start_time to the chunk's offset): nothing depends on audio outside the chunk
+// beyond the analysis window.
 #pragma once
 
 #include <span>

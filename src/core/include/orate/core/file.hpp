@@ -2,7 +2,8 @@
 //
 //   orate::AtomicOutput out(path);            // writes go to a temporary file beside `path`
 //   write_something(out.temp_path());
-//   out.commit();                              // rename onto `path`; without it the temp is removed
+//   out.commit();                              // rename onto `path`; without it the temp is
+//   removed
 #pragma once
 
 #include <filesystem>

@@ -48,8 +48,8 @@ struct RecognizeOptions {
 };
 
 struct Recognition {
-  std::string text;          // recognised words, space-separated, lower case
-  Alignment alignment;       // the words aligned back onto the audio
+  std::string text;     // recognised words, space-separated, lower case
+  Alignment alignment;  // the words aligned back onto the audio
 };
 
 // English: pocketsphinx with the en-us language model, then align(). Other languages: no words
