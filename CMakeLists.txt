@@ -30,6 +30,8 @@ find_package(Threads REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 # pocketsphinx.pc (via sphinxbase.pc) names /usr/include/sphinxbase, which Debian does not ship:
 # keep only the include folders that exist.
 pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)
@@ -59,6 +61,8 @@ add_subdirectory(src/core)
 add_subdirectory(src/audio)
 add_subdirectory(src/text)
 add_subdirectory(src/speech)
+add_subdirectory(src/render)
+add_subdirectory(src/video)
 add_subdirectory(src/pipeline)
 add_subdirectory(src/cli)
 

@@ -9,3 +9,7 @@ orate_apply_warnings(bench_features)
 add_executable(eval_speech eval_speech.cpp)
 target_link_libraries(eval_speech PRIVATE orate::speech nlohmann_json::nlohmann_json)
 orate_apply_warnings(eval_speech)
+
+add_executable(bench_video bench_video.cpp)
+target_link_libraries(bench_video PRIVATE orate::video benchmark::benchmark)
+orate_apply_warnings(bench_video)

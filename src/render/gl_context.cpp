@@ -1,0 +1,118 @@
+#include "orate/render/gl_context.hpp"
+
+#include <epoxy/egl.h>
+#include <epoxy/gl.h>
+
+#include <algorithm>
+
+#include "orate/core/error.hpp"
+#include "orate/core/log.hpp"
+
+namespace orate::render {
+
+struct GlContext::Egl {
+  EGLDisplay display = EGL_NO_DISPLAY;
+  EGLContext context = EGL_NO_CONTEXT;
+  ~Egl() {
+    if (display == EGL_NO_DISPLAY) return;
+    eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (context != EGL_NO_CONTEXT) eglDestroyContext(display, context);
+    eglTerminate(display);
+  }
+};
+
+std::unique_ptr<GlContext> GlContext::create() {
+  std::unique_ptr<GlContext> made(new GlContext());
+  made->egl_ = std::make_unique<Egl>();
+  auto& egl = *made->egl_;
+  egl.display = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+  EGLint major = 0, minor = 0;
+  if (egl.display == EGL_NO_DISPLAY || !eglInitialize(egl.display, &major, &minor))
+    fail("OpenGL: no EGL surfaceless display (install Mesa's libegl-mesa0 and libgl1-mesa-dri)");
+  if (!eglBindAPI(EGL_OPENGL_API)) fail("OpenGL: EGL cannot bind the desktop OpenGL API");
+  const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
+                               4,
+                               EGL_CONTEXT_MINOR_VERSION,
+                               5,
+                               EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                               EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                               EGL_NONE};
+  // Surfaceless rendering needs no config (EGL_KHR_no_config_context).
+  egl.context = eglCreateContext(egl.display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
+  if (egl.context == EGL_NO_CONTEXT)
+    fail("OpenGL: cannot create a 4.5 core context (EGL error 0x{:x})", eglGetError());
+  if (!eglMakeCurrent(egl.display, EGL_NO_SURFACE, EGL_NO_SURFACE, egl.context))
+    fail("OpenGL: cannot make the context current (EGL error 0x{:x})", eglGetError());
+  auto text = [](GLenum name) {
+    const auto* value = reinterpret_cast<const char*>(glGetString(name));
+    return std::string(value ? value : "");
+  };
+  made->info_.renderer = text(GL_RENDERER);
+  made->info_.version = text(GL_VERSION);
+  made->info_.slow_software = made->info_.renderer.find("softpipe") != std::string::npos;
+  if (made->info_.slow_software)
+    log::warn("OpenGL renders with softpipe ({}), about 15x slower than llvmpipe",
+              made->info_.renderer);
+  return made;
+}
+
+GlContext::~GlContext() = default;
+
+Framebuffer::Framebuffer(int width, int height, int samples)
+    : width_(width), height_(height), samples_(1) {
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+    fail("framebuffer size {}x{} is out of range", width, height);
+  GLint max_samples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  samples_ = std::clamp(samples, 1, std::max(1, static_cast<int>(max_samples)));
+  const bool multisampled = samples_ > 1;
+
+  glCreateFramebuffers(1, &draw_fbo_);
+  glCreateRenderbuffers(1, &color_);
+  glCreateRenderbuffers(1, &depth_);
+  glNamedRenderbufferStorageMultisample(color_, multisampled ? samples_ : 0, GL_RGBA8, width,
+                                        height);
+  glNamedRenderbufferStorageMultisample(depth_, multisampled ? samples_ : 0, GL_DEPTH_COMPONENT24,
+                                        width, height);
+  glNamedFramebufferRenderbuffer(draw_fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+  glNamedFramebufferRenderbuffer(draw_fbo_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+  if (glCheckNamedFramebufferStatus(draw_fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    fail("OpenGL: the {}x{} framebuffer ({} samples) is incomplete", width, height, samples_);
+  if (multisampled) {
+    glCreateFramebuffers(1, &resolve_fbo_);
+    glCreateRenderbuffers(1, &resolve_color_);
+    glNamedRenderbufferStorage(resolve_color_, GL_RGBA8, width, height);
+    glNamedFramebufferRenderbuffer(resolve_fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                   resolve_color_);
+  }
+}
+
+Framebuffer::~Framebuffer() {
+  const GLuint framebuffers[] = {draw_fbo_, resolve_fbo_};
+  const GLuint renderbuffers[] = {color_, depth_, resolve_color_};
+  glDeleteFramebuffers(2, framebuffers);
+  glDeleteRenderbuffers(3, renderbuffers);
+}
+
+void Framebuffer::bind() const {
+  glBindFramebuffer(GL_FRAMEBUFFER, draw_fbo_);
+  glViewport(0, 0, width_, height_);
+}
+
+void Framebuffer::read_rgba(std::span<std::uint8_t> rgba) const {
+  const std::size_t expected = static_cast<std::size_t>(width_) * height_ * 4;
+  if (rgba.size() != expected)
+    fail("framebuffer read-back needs {} bytes, got {}", expected, rgba.size());
+  GLuint source = draw_fbo_;
+  if (resolve_fbo_) {
+    glBlitNamedFramebuffer(draw_fbo_, resolve_fbo_, 0, 0, width_, height_, 0, 0, width_, height_,
+                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    source = resolve_fbo_;
+  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+}
+
+}  // namespace orate::render

@@ -1,0 +1,68 @@
+// A headless OpenGL 4.5 core context and an offscreen framebuffer to draw into.
+//
+//   auto context = orate::render::GlContext::create();   // EGL surfaceless (Mesa llvmpipe)
+//   orate::render::Framebuffer target(1280, 720, 4);      // 4x MSAA
+//   target.bind();
+//   ... draw ...
+//   std::vector<std::uint8_t> rgba(1280 * 720 * 4);
+//   target.read_rgba(rgba);                               // resolves MSAA; bottom row first
+//
+// No window system is needed: the context runs on EGL's surfaceless platform. A context is
+// current on the thread that created it; use it from that thread only.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+namespace orate::render {
+
+struct ContextInfo {
+  std::string renderer;  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  std::string version;   // GL_VERSION
+  bool slow_software = false;  // softpipe: about 15x slower than llvmpipe
+};
+
+class GlContext {
+ public:
+  // Throws orate::Error when no OpenGL 4.5 core context can be made (no Mesa EGL driver), naming
+  // what failed and the package that provides it. Warns on softpipe.
+  static std::unique_ptr<GlContext> create();
+  ~GlContext();
+  GlContext(const GlContext&) = delete;
+  GlContext& operator=(const GlContext&) = delete;
+
+  const ContextInfo& info() const { return info_; }
+
+ private:
+  GlContext() = default;
+  struct Egl;
+  std::unique_ptr<Egl> egl_;
+  ContextInfo info_;
+};
+
+// A colour + depth render target of its own size, optionally multisampled.
+class Framebuffer {
+ public:
+  // samples: 1 (no MSAA) or 2, 4, 8; clamped to what the driver supports.
+  Framebuffer(int width, int height, int samples);
+  ~Framebuffer();
+  Framebuffer(const Framebuffer&) = delete;
+  Framebuffer& operator=(const Framebuffer&) = delete;
+
+  void bind() const;  // also sets the viewport
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int samples() const { return samples_; }
+
+  // RGBA8, width * height * 4 bytes, bottom row first (OpenGL's order).
+  void read_rgba(std::span<std::uint8_t> rgba) const;
+
+ private:
+  int width_, height_, samples_;
+  unsigned draw_fbo_ = 0, color_ = 0, depth_ = 0;      // multisampled (or the only) target
+  unsigned resolve_fbo_ = 0, resolve_color_ = 0;       // single-sampled copy for read-back
+};
+
+}  // namespace orate::render
