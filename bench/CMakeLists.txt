@@ -13,3 +13,10 @@ orate_apply_warnings(eval_speech)
 add_executable(bench_video bench_video.cpp)
 target_link_libraries(bench_video PRIVATE orate::video benchmark::benchmark)
 orate_apply_warnings(bench_video)
+
+# Motion module on the ZEGGS take: BVH read/write, forward kinematics, motion strength.
+#   build/bench/bench_motion   (finds the take through ORATE_DATA_DIR)
+add_executable(bench_motion bench_motion.cpp)
+target_link_libraries(bench_motion PRIVATE orate::motion benchmark::benchmark)
+target_compile_definitions(bench_motion PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}")
+orate_apply_warnings(bench_motion)

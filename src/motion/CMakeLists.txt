@@ -1,0 +1,3 @@
+orate_library(motion
+  SOURCES skeleton.cpp quaternion.cpp bvh.cpp clip.cpp analysis.cpp bone_map.cpp retarget.cpp
+  PUBLIC_DEPS orate::core Eigen3::Eigen)

@@ -1,0 +1,161 @@
+#include <gtest/gtest.h>
+
+#include "motion_test_support.hpp"
+#include "orate/core/error.hpp"
+#include "orate/motion/analysis.hpp"
+#include "orate/motion/clip.hpp"
+#include "orate/motion/retarget.hpp"
+
+namespace orate::motion {
+namespace {
+
+// Bones aimed by both T-poses at mapped joints: their world directions carry over exactly, up to
+// rounding.
+constexpr double kDirectionToleranceDegrees = 0.5;
+
+struct BonePair {
+  Bone from;
+  Bone to;
+};
+const std::vector<BonePair> kLimbBones = {
+    {Bone::left_shoulder, Bone::left_upper_arm},   {Bone::left_upper_arm, Bone::left_lower_arm},
+    {Bone::left_lower_arm, Bone::left_hand},       {Bone::right_shoulder, Bone::right_upper_arm},
+    {Bone::right_upper_arm, Bone::right_lower_arm}, {Bone::right_lower_arm, Bone::right_hand},
+    {Bone::left_upper_leg, Bone::left_lower_leg},  {Bone::left_lower_leg, Bone::left_foot},
+    {Bone::right_upper_leg, Bone::right_lower_leg}, {Bone::right_lower_leg, Bone::right_foot},
+    {Bone::neck, Bone::head}};
+
+Vec3 bone_direction(const std::vector<Transform>& world, const BoneMap& bones, BonePair pair) {
+  return world[static_cast<std::size_t>(bones.require(pair.to))].position -
+         world[static_cast<std::size_t>(bones.require(pair.from))].position;
+}
+
+// Worst angle over all frames between a target bone and the source bone turned into the target's
+// axes.
+double worst_direction_error(const Clip& source, const BoneMap& source_bones, const Clip& target,
+                             const BoneMap& target_bones, const Mat3& basis) {
+  double worst = 0.0;
+  for (int f = 0; f < source.frame_count(); ++f) {
+    const auto a = forward_kinematics(source.skeleton, source.frames[f]);
+    const auto b = forward_kinematics(target.skeleton, target.frames[f]);
+    for (const BonePair& pair : kLimbBones) {
+      if (!source_bones.has(pair.from) || !target_bones.has(pair.from)) continue;
+      worst = std::max(worst, test::angle_degrees(basis * bone_direction(a, source_bones, pair),
+                                                  bone_direction(b, target_bones, pair)));
+    }
+  }
+  return worst;
+}
+
+TEST(TPose, MixamoRestIsAlreadyATPose) {
+  const Skeleton s = test::make_mixamo_skeleton();
+  const BoneMap bones = map_bones(s);
+  EXPECT_TRUE(detect_up_axis(s, bones, s.rest_pose()).isApprox(Vec3::UnitY()));
+  EXPECT_TRUE(is_upright(s, bones, s.rest_pose(), Vec3::UnitY()));
+  const Pose t_pose = make_t_pose(s, bones, s.rest_pose(), Vec3::UnitY());
+  for (int j = 0; j < s.size(); ++j)
+    EXPECT_LT(angle_between_degrees(t_pose.rotations[j], Quat::Identity()), 1e-6) << s.joint(j).name;
+}
+
+TEST(TPose, StandsUpATangledRestPose) {
+  const test::BandaiLike bandai = test::make_bandai_like_skeleton();
+  const BoneMap bones = map_bones(bandai.skeleton);
+  EXPECT_FALSE(is_upright(bandai.skeleton, bones, bandai.skeleton.rest_pose(), Vec3::UnitY()));
+  EXPECT_TRUE(is_upright(bandai.skeleton, bones, bandai.standing_pose, Vec3::UnitY()));
+  // From a slightly bent standing pose the builder straightens every limb.
+  Clip bent = test::make_wavy_clip(bandai.skeleton, bandai.standing_pose, 1, 30.0, 15.0);
+  const Pose t_pose = make_t_pose(bandai.skeleton, bones, bent.frames[0], Vec3::UnitY());
+  const auto world = forward_kinematics(bandai.skeleton, t_pose);
+  auto direction = [&](Bone from, Bone to) {
+    return Vec3(world[static_cast<std::size_t>(bones.require(to))].position -
+                world[static_cast<std::size_t>(bones.require(from))].position);
+  };
+  EXPECT_LT(test::angle_degrees(direction(Bone::left_upper_arm, Bone::left_lower_arm), Vec3::UnitX()), 1e-6);
+  EXPECT_LT(test::angle_degrees(direction(Bone::right_lower_arm, Bone::right_hand), -Vec3::UnitX()), 1e-6);
+  EXPECT_LT(test::angle_degrees(direction(Bone::left_upper_leg, Bone::left_lower_leg), -Vec3::UnitY()), 1e-6);
+  EXPECT_LT(test::angle_degrees(direction(Bone::spine, Bone::chest), Vec3::UnitY()), 1e-6);
+  EXPECT_LT(test::angle_degrees(direction(Bone::neck, Bone::head), Vec3::UnitY()), 1e-6);
+}
+
+TEST(Retarget, BandaiLikeToMixamoKeepsBoneDirectionsAndScalesTheRoot) {
+  const test::BandaiLike bandai = test::make_bandai_like_skeleton();
+  const Clip source = test::make_wavy_clip(bandai.skeleton, bandai.standing_pose, 90, 30.0, 35.0);
+  const BoneMap source_bones = map_bones(source.skeleton);
+  const Skeleton avatar = test::make_mixamo_skeleton();
+  const BoneMap avatar_bones = map_bones(avatar);
+  HumanoidReference from = prepare_humanoid(source, source_bones);  // rest is tangled: frame 0
+  HumanoidReference to = prepare_humanoid(avatar, avatar_bones, avatar.rest_pose());
+  const Retargeter retargeter(from, to);
+  // Both stand along +Y; the facing is snapped to a world axis, so the basis is an axis turn.
+  EXPECT_TRUE((retargeter.basis() * Vec3::UnitY()).isApprox(Vec3::UnitY(), 1e-9));
+  EXPECT_NEAR(retargeter.basis().cwiseAbs().sum(), 3.0, 1e-9);
+  EXPECT_NEAR(retargeter.root_scale(), 0.84 / 79.0, 1e-3);
+  const Clip result = retargeter.retarget(source);
+  ASSERT_EQ(result.frame_count(), source.frame_count());
+  EXPECT_DOUBLE_EQ(result.frame_rate, 30.0);
+  EXPECT_LT(worst_direction_error(source, source_bones, result, avatar_bones, retargeter.basis()),
+            kDirectionToleranceDegrees);
+  const int source_hips = source_bones.require(Bone::hips);
+  const int target_hips = avatar_bones.require(Bone::hips);
+  for (int f = 0; f < source.frame_count(); ++f) {
+    const Vec3 a = forward_kinematics(source.skeleton, source.frames[f])[source_hips].position;
+    const Vec3 b = forward_kinematics(result.skeleton, result.frames[f])[target_hips].position;
+    EXPECT_LT((b - a * retargeter.root_scale()).norm(), 1e-9);
+  }
+}
+
+TEST(Retarget, ZUpCentimetreSourceToYUpMetreTarget) {
+  // A Mixamo-like source turned Z-up and scaled to centimetres; the target is Y-up metres.
+  const Skeleton avatar = test::make_mixamo_skeleton();
+  const Clip y_up = test::make_wavy_clip(avatar, avatar.rest_pose(), 60, 30.0, 30.0);
+  const Clip source = change_length_unit(change_basis(y_up, z_up_to_y_up().transpose()), 100.0);
+  const BoneMap bones = map_bones(source.skeleton);
+  EXPECT_TRUE(detect_up_axis(source, bones).isApprox(Vec3::UnitZ()));
+  const Clip result = retarget(source, bones, avatar, map_bones(avatar));
+  // Back in Y-up metres the motion is the original one.
+  for (int f = 0; f < y_up.frame_count(); ++f) {
+    const auto expected = forward_kinematics(avatar, y_up.frames[f]);
+    const auto got = forward_kinematics(avatar, result.frames[f]);
+    for (std::size_t j = 0; j < expected.size(); ++j)
+      ASSERT_LT((expected[j].position - got[j].position).norm(), 1e-6) << avatar.joint(static_cast<int>(j)).name;
+  }
+}
+
+TEST(Retarget, UnmappedJointsKeepTheirTPoseAndShorterLegsLowerTheRoot) {
+  Skeleton tall = test::make_mixamo_skeleton();
+  const BoneMap bones = map_bones(tall);
+  // A target with shorter legs (0.6 instead of 0.84).
+  Skeleton short_legs;
+  for (const Joint& joint : tall.joints()) {
+    Joint copy = joint;
+    if (joint.name == "LeftLeg" || joint.name == "RightLeg" || joint.name == "LeftFoot" ||
+        joint.name == "RightFoot")
+      copy.offset *= 0.6 / 0.84;
+    short_legs.add_joint(copy);
+  }
+  const Clip source = test::make_wavy_clip(tall, tall.rest_pose(), 30, 30.0, 20.0);
+  const Clip result = retarget(source, bones, short_legs, map_bones(short_legs));
+  const int hips = bones.require(Bone::hips);
+  for (int f = 0; f < source.frame_count(); ++f) {
+    const double source_height = forward_kinematics(tall, source.frames[f])[hips].position.y();
+    const double target_height = forward_kinematics(short_legs, result.frames[f])[hips].position.y();
+    EXPECT_NEAR(target_height, source_height * 0.6 / 0.84, 1e-9);
+  }
+  // End joints (HeadTop_End, toes' ends) are not mapped: they keep their rest rotation.
+  const int head_top = short_legs.index_of("HeadTop_End");
+  for (const Pose& pose : result.frames)
+    EXPECT_LT(angle_between_degrees(pose.rotations[head_top], Quat::Identity()), 1e-9);
+}
+
+TEST(Retarget, RefusesNonHumanoids) {
+  Skeleton robot;
+  robot.add_joint({.name = "Base"});
+  Clip clip;
+  clip.skeleton = robot;
+  clip.frames.push_back(robot.rest_pose());
+  const Skeleton avatar = test::make_mixamo_skeleton();
+  EXPECT_THROW(retarget(clip, BoneMap{}, avatar, map_bones(avatar)), orate::Error);
+}
+
+}  // namespace
+}  // namespace orate::motion
