@@ -20,3 +20,10 @@ add_executable(bench_motion bench_motion.cpp)
 target_link_libraries(bench_motion PRIVATE orate::motion benchmark::benchmark)
 target_compile_definitions(bench_motion PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}")
 orate_apply_warnings(bench_motion)
+
+# Lip sync without a learned model: bilabial closure on synthetic speech, other articulation
+# rules, and speed for 60 s of speech; prints Markdown tables.
+#   build/bench/eval_face [--fps 30]
+add_executable(eval_face eval_face.cpp)
+target_link_libraries(eval_face PRIVATE orate::face)
+orate_apply_warnings(eval_face)
