@@ -1,0 +1,4 @@
+orate_library(body
+  SOURCES annotation.cpp motion_database.cpp database_file.cpp segmentation.cpp graph.cpp build.cpp
+  PUBLIC_DEPS orate::motion orate::text orate::core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

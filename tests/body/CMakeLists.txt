@@ -1,0 +1,13 @@
+# Unit tests: synthetic BVH files written into the test's temp folder.
+orate_test(test_body
+  SOURCES test_annotation.cpp test_segmentation.cpp test_motion_db.cpp
+  DEPS orate::body
+  LABELS unit)
+
+# Integration tests on the shared mocap (ZEGGS, Bandai Namco); they skip without the data.
+orate_test(test_body_data
+  SOURCES test_motion_db_data.cpp
+  DEPS orate::body
+  LABELS integration)
+target_compile_definitions(test_body_data PRIVATE
+  ORATE_BANDAI_ANNOTATIONS="${PROJECT_SOURCE_DIR}/tests/data/motion-db/bandai.annotations.json")
