@@ -1,0 +1,7 @@
+orate_library(avatar
+  SOURCES gltf_loader.cpp vrm.cpp avatar.cpp face_mapping.cpp info.cpp
+  PUBLIC_DEPS orate::core orate::motion orate::face Eigen3::Eigen
+  PRIVATE_DEPS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer
+               PkgConfig::WEBP)
+# gltf_internal.hpp: shared by the glTF and VRM readers (not public).
+target_include_directories(orate_avatar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

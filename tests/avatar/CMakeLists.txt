@@ -1,0 +1,12 @@
+# libstb (Debian libstb-dev) encodes the PNG test textures; libwebp and meshoptimizer encode the
+# WebP and EXT_meshopt_compression cases.
+find_library(ORATE_STB_LIBRARY stb REQUIRED)
+orate_test(test_avatar
+  SOURCES test_avatar_load.cpp test_avatar_errors.cpp test_face_mapping.cpp
+  DEPS orate::avatar nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer PkgConfig::WEBP
+       ${ORATE_STB_LIBRARY}
+  LABELS unit)
+orate_test(test_avatar_data
+  SOURCES test_avatar_data.cpp
+  DEPS orate::avatar
+  LABELS integration)
