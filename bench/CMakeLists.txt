@@ -14,6 +14,20 @@ add_executable(bench_video bench_video.cpp)
 target_link_libraries(bench_video PRIVATE orate::video benchmark::benchmark)
 orate_apply_warnings(bench_video)
 
+# Lip sync without a learned model: bilabial closure on synthetic speech, other articulation
+# rules, and speed for 60 s of speech; prints Markdown tables.
+#   build/bench/eval_face [--fps 30]
+add_executable(eval_face eval_face.cpp)
+target_link_libraries(eval_face PRIVATE orate::face)
+orate_apply_warnings(eval_face)
+
+# Accuracy (labelled sets in tests/text/data) and speed of the text analysis; prints Markdown.
+#   build/bench/eval_text [--mistakes] | build/bench/eval_text --text "Turn left."
+add_executable(eval_text eval_text.cpp)
+target_link_libraries(eval_text PRIVATE orate::text)
+target_compile_definitions(eval_text PRIVATE ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+orate_apply_warnings(eval_text)
+
 # Motion module on the ZEGGS take: BVH read/write, forward kinematics, motion strength.
 #   build/bench/bench_motion   (finds the take through ORATE_DATA_DIR)
 add_executable(bench_motion bench_motion.cpp)
@@ -21,9 +35,17 @@ target_link_libraries(bench_motion PRIVATE orate::motion benchmark::benchmark)
 target_compile_definitions(bench_motion PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}")
 orate_apply_warnings(bench_motion)
 
-# Lip sync without a learned model: bilabial closure on synthetic speech, other articulation
-# rules, and speed for 60 s of speech; prints Markdown tables.
-#   build/bench/eval_face [--fps 30]
-add_executable(eval_face eval_face.cpp)
-target_link_libraries(eval_face PRIVATE orate::face)
-orate_apply_warnings(eval_face)
+# Avatar loading (glTF/GLB with tinygltf) on the shared Ready Player Me avatar.
+#   build/bench/bench_avatar   (finds the avatar through ORATE_DATA_DIR)
+add_executable(bench_avatar bench_avatar.cpp)
+target_link_libraries(bench_avatar PRIVATE orate::avatar benchmark::benchmark)
+target_compile_definitions(bench_avatar PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}")
+orate_apply_warnings(bench_avatar)
+
+# Motion database build on 10 minutes of mocap (ZEGGS take linked 3x + Bandai gestures).
+#   build/bench/bench_body   (finds the mocap through ORATE_DATA_DIR)
+add_executable(bench_body bench_body.cpp)
+target_link_libraries(bench_body PRIVATE orate::body benchmark::benchmark)
+target_compile_definitions(bench_body PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
+  ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+orate_apply_warnings(bench_body)

@@ -23,6 +23,8 @@ packages=(
   pocketsphinx-en-us
   # render: headless OpenGL 4.5 through EGL on Mesa's llvmpipe
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
+  # avatar: glTF/GLB/VRM (tinygltf decodes PNG/JPEG with stb; nlohmann-json3-dev is listed above)
+  libtinygltf-dev libstb-dev libmeshoptimizer-dev libwebp-dev
   # video: H.264 (libx264) + AAC in MP4
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   # text: jieba's Mandarin word dictionary (dict.txt, MIT)

@@ -1,5 +1,5 @@
 add_executable(orate main.cpp)
-target_link_libraries(orate PRIVATE orate::pipeline CLI11::CLI11)
+target_link_libraries(orate PRIVATE orate::pipeline orate::avatar orate::body CLI11::CLI11)
 target_compile_definitions(orate PRIVATE ORATE_VERSION="${PROJECT_VERSION}")
 orate_apply_warnings(orate)
 orate_apply_sanitizers(orate)

@@ -6,12 +6,16 @@
 #include <map>
 
 #include "orate/audio/audio.hpp"
+#include "orate/avatar/info.hpp"
+#include "orate/body/build.hpp"
+#include "orate/body/motion_database.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/file.hpp"
 #include "orate/core/log.hpp"
+#include "orate/face/livelink_csv.hpp"
 #include "orate/pipeline/analyze.hpp"
+#include "orate/pipeline/animate.hpp"
 #include "orate/speech/tts.hpp"
-#include "orate/text/tokenize.hpp"
 
 namespace fs = std::filesystem;
 using namespace orate;
@@ -32,7 +36,8 @@ struct TextInput {
 };
 
 void add_text_options(CLI::App& command, TextInput& input, bool required) {
-  auto* group = command.add_option_group("text", "the words to speak or the transcript");
+  auto* group = command.add_option_group("text", "the words to speak or the transcript, with "
+                                                 "inline markup (docs/markup.md)");
   auto mark = [&input](const std::string&) { input.given = true; };
   auto* text = group->add_option("--text", input.text, "the text itself")->each(mark);
   auto* file = group->add_option("--text-file", input.text_file, "a UTF-8 text file")->each(mark);
@@ -81,6 +86,21 @@ void write_outputs(const std::vector<std::string>& outputs, const pipeline::Anal
   }
 }
 
+void write_performance(const std::vector<std::string>& outputs,
+                       const pipeline::Performance& performance,
+                       const pipeline::JsonOptions& json_options) {
+  for (const auto& output : outputs) {
+    auto ext = extension_of(output);
+    if (ext == ".json") {
+      write_text_file(output, pipeline::to_json(performance, json_options).dump(2) + "\n");
+    } else if (ext == ".csv") {
+      face::write_livelink_csv(output, performance.face);
+    } else if (ext == ".wav") {
+      audio::write_wav(output, performance.analysis.speech.audio);
+    }
+  }
+}
+
 speech::TtsEngine engine_named(const std::string& name) {
   if (name == "espeak") return speech::TtsEngine::espeak;
   if (name == "flite") return speech::TtsEngine::flite;
@@ -107,11 +127,17 @@ struct Options {
   double min_confidence = 0.5;
   bool allow_mismatch = false;
   bool spectral = false;
+  bool no_markup = false;
   std::vector<std::string> outputs;
   std::string timeline;
   bool list_languages = false;
   bool list_voices = false;
 };
+
+void add_markup_option(CLI::App& command, Options& o) {
+  command.add_flag("--no-markup", o.no_markup,
+                   "take the text literally: [..], *..* and <..> are not markup");
+}
 
 void add_voice_options(CLI::App& command, Options& o) {
   command.add_option("--lang", o.language,
@@ -142,9 +168,11 @@ void add_align_options(CLI::App& command, Options& o) {
 pipeline::AnalyzeRequest make_request(const Options& o, bool with_audio) {
   pipeline::AnalyzeRequest request;
   auto [text, name] = read_text(o.text);
-  if (o.text.given || !with_audio || o.audio.empty())
-    text::check_text(text, name, speech::kMaxTextBytes);
+  // The text is checked once its markup is removed (pipeline::analyze).
+  request.require_text = o.text.given || !with_audio || o.audio.empty();
   request.text = text;
+  request.text_name = name;
+  request.markup = !o.no_markup;
   request.language = o.language;
   request.tts.engine = engine_named(o.engine);
   request.tts.voice = o.voice;
@@ -183,6 +211,7 @@ int main(int argc, char** argv) {
 
   auto* tts = app.add_subcommand("tts", "speak text to a WAV file, with phoneme timings");
   add_text_options(*tts, o.text, false);
+  add_markup_option(*tts, o);
   add_voice_options(*tts, o);
   tts->add_option("-o,--output", o.outputs, "speech.wav (and/or timeline .json)");
   tts->add_option("--timeline", o.timeline, "also write the phoneme/word timeline JSON here");
@@ -192,6 +221,7 @@ int main(int argc, char** argv) {
   auto* align = app.add_subcommand("align", "align speech with its transcript");
   align->add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3")->required();
   add_text_options(*align, o.text, true);
+  add_markup_option(*align, o);
   align->add_option("--lang", o.language,
                     "language of the speech (espeak code); default: "
                     "detected from the transcript");
@@ -199,14 +229,70 @@ int main(int argc, char** argv) {
   align->add_option("-o,--output", o.outputs, "alignment.json")->required();
 
   auto* analyze = app.add_subcommand(
-      "analyze", "timeline of text and/or speech: phonemes, words, phrases, audio features");
+      "analyze", "timeline of text and/or speech: phonemes, words, phrases, semantic tags, "
+                 "intentions, audio features");
   add_text_options(*analyze, o.text, false);
+  add_markup_option(*analyze, o);
   analyze->add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3 (else synthesised)");
   add_voice_options(*analyze, o);
   add_align_options(*analyze, o);
   analyze->add_option("--fps", o.fps, "feature frames per second (0, 1000]")->capture_default_str();
   analyze->add_flag("--spectral", o.spectral, "include per-frame log-mel and MFCC in the JSON");
   analyze->add_option("-o,--output", o.outputs, "timeline.json and/or speech.wav")->required();
+
+  auto* animate = app.add_subcommand(
+      "animate", "animate text and/or speech: ARKit-52 face (Live Link CSV), performance JSON");
+  add_text_options(*animate, o.text, false);
+  add_markup_option(*animate, o);
+  animate->add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3 (else synthesised)");
+  add_voice_options(*animate, o);
+  add_align_options(*animate, o);
+  animate->add_option("--fps", o.fps, "animation frames per second (0, 1000]")
+      ->capture_default_str();
+  animate->add_option("-o,--output", o.outputs,
+                      "face.csv (Live Link Face), performance.json, speech.wav; repeatable")
+      ->required();
+
+  auto* avatar = app.add_subcommand("avatar", "inspect avatar files (glTF, GLB, VRM)");
+  avatar->require_subcommand(1);
+  std::string avatar_file;
+  auto* avatar_info = avatar->add_subcommand(
+      "info", "what an avatar has: meshes, skin, humanoid bones, morph targets, materials");
+  avatar_info->add_option("FILE", avatar_file, "a .glb, .gltf or .vrm file")->required();
+
+  // orate motion-db build DIR -o DB | orate motion-db info DB (docs/motion-db.md)
+  auto* motion_db = app.add_subcommand("motion-db", "build or inspect a motion database");
+  motion_db->require_subcommand(1);
+  std::string db_input, db_output, db_annotations, db_skeleton;
+  body::BuildOptions db_build;
+  double db_sigma = 0.0;
+  auto* db_build_cmd = motion_db->add_subcommand(
+      "build", "motion database from every BVH under DIR (with NAME.json annotations)");
+  db_build_cmd->add_option("DIR", db_input, "folder of .bvh files (searched recursively)")->required();
+  db_build_cmd->add_option("-o,--output", db_output, "the database file to write")->required();
+  db_build_cmd->add_option("--annotations", db_annotations,
+                           "annotation manifest (JSON keyed by file name); wins over sidecars");
+  db_build_cmd->add_option("--skeleton", db_skeleton,
+                           "file whose skeleton the database uses; default: the first file");
+  db_build_cmd->add_option("--fps", db_build.frame_rate, "database frame rate (0, 240]")
+      ->capture_default_str();
+  db_build_cmd->add_option("--min-node", db_build.segmentation.min_node_seconds,
+                           "shortest beat node, seconds [0.1, max]")->capture_default_str();
+  db_build_cmd->add_option("--max-node", db_build.segmentation.max_node_seconds,
+                           "longest beat node, seconds [min, 30]")->capture_default_str();
+  db_build_cmd->add_option("--sigma", db_sigma,
+                           "edge threshold on the transition cost; default: a percentile of them");
+  db_build_cmd->add_option("--sigma-percentile", db_build.graph.sigma_percentile,
+                           "percentile of all transition costs used as sigma (0, 100]")
+      ->capture_default_str();
+  db_build_cmd->add_option("--min-edges", db_build.graph.min_edges_per_node,
+                           "cheapest exits and entries kept per node even above sigma [0, 100]")
+      ->capture_default_str();
+  db_build_cmd->add_flag("--connect", db_build.graph.connect_components,
+                         "keep every node, joining other components to the largest by their "
+                         "cheapest edges (default: drop them)");
+  auto* db_info_cmd = motion_db->add_subcommand("info", "what a motion database holds");
+  db_info_cmd->add_option("DB", db_input, "a database written by orate motion-db build")->required();
 
   try {
     app.parse(argc, argv);
@@ -244,6 +330,26 @@ int main(int argc, char** argv) {
       json.frame_features = false;
       auto analysis = pipeline::analyze(make_request(o, true));
       write_outputs(o.outputs, analysis, json);
+    } else if (db_build_cmd->parsed()) {
+      { AtomicOutput probe(db_output); }  // fails fast on a bad output folder
+      if (!db_annotations.empty()) db_build.annotations = db_annotations;
+      if (!db_skeleton.empty()) db_build.skeleton_source = db_skeleton;
+      if (db_sigma != 0.0) db_build.graph.sigma = db_sigma;
+      db_build.progress = [](const std::string& line) { log::info("motion-db build: {}", line); };
+      const body::MotionDatabase db = body::build_motion_database(db_input, db_build);
+      body::save_motion_database(db_output, db);
+      if (!quiet) std::cout << body::describe_motion_database(db, db_output);
+    } else if (db_info_cmd->parsed()) {
+      std::cout << body::describe_motion_database(body::load_motion_database(db_input), db_input);
+    } else if (avatar_info->parsed()) {
+      auto loaded = avatar::load_avatar(avatar_file);
+      std::cout << avatar::format_report(loaded, avatar::describe(loaded));
+    } else if (animate->parsed()) {
+      check_outputs(o.outputs, {".csv", ".json", ".wav"}, "animate");
+      if (!o.text.given && o.audio.empty()) fail("animate: give --text, --text-file or --audio");
+      pipeline::AnimateRequest request;
+      request.analyze = make_request(o, true);
+      write_performance(o.outputs, pipeline::animate(request), json);
     } else if (analyze->parsed()) {
       check_outputs(o.outputs, {".json", ".wav"}, "analyze");
       if (!o.text.given && o.audio.empty()) fail("analyze: give --text, --text-file or --audio");

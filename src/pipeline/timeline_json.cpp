@@ -10,6 +10,7 @@ namespace {
 // Times to the microsecond, features to 6 significant digits: exact enough, and keeps the JSON
 // readable and diffable.
 double round_time(double t) { return std::round(t * 1e6) / 1e6; }
+double round_level(double x) { return std::round(x * 1000) / 1000; }
 
 nlohmann::ordered_json floats(const std::vector<float>& values) {
   auto out = nlohmann::ordered_json::array();
@@ -57,17 +58,64 @@ nlohmann::ordered_json to_json(const Analysis& analysis, const JsonOptions& opti
                      {"text_begin", w.value.text_begin},
                      {"text_end", w.value.text_end}});
   }
+  auto span = [](const TimedPhrase& p) {
+    nlohmann::ordered_json item{{"text", p.text},
+                                {"start", round_time(p.start)},
+                                {"end", round_time(p.end)},
+                                {"text_begin", p.text_begin},
+                                {"text_end", p.text_end}};
+    if (p.intention) {
+      item["intention"] = std::string(text::to_string(*p.intention));
+      item["intensity"] = round_level(p.intensity);
+    }
+    return item;
+  };
   auto& phrases = out["phrases"] = nlohmann::ordered_json::array();
   for (const auto& p : analysis.phrases) {
-    phrases.push_back({{"text", p.text},
-                       {"start", round_time(p.start)},
-                       {"end", round_time(p.end)},
-                       {"text_begin", p.text_begin},
-                       {"text_end", p.text_end}});
+    auto item = span(p);
+    item["sentence"] = p.sentence;
+    phrases.push_back(std::move(item));
   }
-  // Filled by the text-analysis stage.
-  out["semantic"] = nlohmann::ordered_json::array();
-  out["intentions"] = nlohmann::ordered_json::array();
+  auto& semantic = out["semantic"] = nlohmann::ordered_json::array();
+  for (const auto& s : analysis.semantic) {
+    nlohmann::ordered_json item{{"kind", std::string(text::to_string(s.tag.kind))},
+                                {"word", s.word},
+                                {"start", round_time(s.start)},
+                                {"end", round_time(s.end)},
+                                {"stroke", round_time(s.stroke)},
+                                {"text", s.tag.text},
+                                {"text_begin", s.tag.begin},
+                                {"text_end", s.tag.end}};
+    if (s.tag.kind == text::SemanticKind::clip) item["clip"] = s.tag.clip;
+    if (s.tag.forced) item["forced"] = true;
+    if (!s.timed) item["timed"] = false;
+    semantic.push_back(std::move(item));
+  }
+  auto& intentions = out["intentions"] = nlohmann::ordered_json::array();
+  for (const auto& i : analysis.intentions) {
+    nlohmann::ordered_json item{{"tag", std::string(text::to_string(i.intention.tag))},
+                                {"intensity", round_level(i.intention.intensity)},
+                                {"start", round_time(i.start)},
+                                {"end", round_time(i.end)},
+                                {"text", i.text},
+                                {"text_begin", i.intention.begin},
+                                {"text_end", i.intention.end},
+                                {"sentence", i.intention.sentence}};
+    if (i.intention.forced) item["forced"] = true;
+    if (!i.timed) item["timed"] = false;
+    intentions.push_back(std::move(item));
+  }
+  auto& sentences = out["sentences"] = nlohmann::ordered_json::array();
+  for (const auto& s : analysis.sentences) sentences.push_back(span(s));
+  auto& pauses = out["pauses"] = nlohmann::ordered_json::array();
+  for (const auto& p : analysis.pauses) {
+    nlohmann::ordered_json item{{"seconds", round_time(p.seconds)}, {"text_offset", p.text_offset}};
+    if (p.timed) {
+      item["start"] = round_time(p.start);
+      item["end"] = round_time(p.end);
+    }
+    pauses.push_back(std::move(item));
+  }
 
   const auto& f = analysis.features;
   nlohmann::ordered_json features{{"fps", f.fps},

@@ -7,17 +7,6 @@ namespace orate::text {
 
 namespace {
 
-bool is_phrase_break(char32_t cp) {
-  switch (cp) {
-    case '.': case ',': case ';': case ':': case '!': case '?':
-    case 0x3002: case 0xFF0C: case 0x3001: case 0xFF1B: case 0xFF1A: case 0xFF01: case 0xFF1F:
-    case 0x2014: case 0x2013: case 0x2026:
-      return true;
-    default:
-      return false;
-  }
-}
-
 bool is_word_joiner(char32_t cp) { return cp == '\'' || cp == 0x2019 || cp == '-'; }
 
 bool is_digit(char32_t cp) { return (cp >= '0' && cp <= '9') || (cp >= 0xFF10 && cp <= 0xFF19); }
@@ -96,39 +85,6 @@ std::string detect_language(std::string_view text) {
     if (utf8::is_cjk(cp.value)) return "cmn";
   }
   return "en-us";
-}
-
-std::vector<Phrase> split_phrases(std::string_view text) {
-  std::vector<Phrase> phrases;
-  Phrase current;
-  bool open = false;
-  std::size_t word_index = 0;
-  auto close = [&](std::size_t end) {
-    if (open && current.word_count > 0) {
-      current.end = end;
-      current.text = std::string(text.substr(current.begin, end - current.begin));
-      phrases.push_back(current);
-    }
-    open = false;
-  };
-  for (const auto& token : tokenize(text)) {
-    if (token.kind == TokenKind::punctuation) {
-      auto cp = utf8::decode(token.text).front().value;
-      if (is_phrase_break(cp)) close(token.end);
-      continue;
-    }
-    if (!open) {
-      current = Phrase{};
-      current.begin = token.begin;
-      current.first_word = word_index;
-      open = true;
-    }
-    current.end = token.end;
-    ++current.word_count;
-    ++word_index;
-  }
-  close(current.end);
-  return phrases;
 }
 
 }  // namespace orate::text

@@ -109,6 +109,34 @@ python3 -c "import json; t=json.load(open('zo.json')); assert t['source']=='audi
 expect_error "analyze nothing" "give --text" "$orate" analyze -o n.json
 expect_error "analyze bad fps" "fps" "$orate" analyze --text hi --fps 0 -o n.json
 
+# --- text analysis and markup
+expect_ok "analyze tags" "$orate" analyze --text "Hello, I have three ideas. I am not happy." -o tags.json
+python3 - <<'PY' || bad "analyze semantic/intentions JSON"
+import json
+t = json.load(open("tags.json"))
+kinds = [s["kind"] for s in t["semantic"]]
+assert kinds == ["greeting", "self", "three", "self"], kinds
+three = t["semantic"][2]
+assert three["word"] == "three" and three["start"] <= three["stroke"] < three["end"], three
+assert [i["tag"] for i in t["intentions"]] == ["sadness"], t["intentions"]
+assert all(i["tag"] != "happiness" for i in t["intentions"])
+PY
+expect_ok "markup" "$orate" tts --text "Look [gesture:left]there. [pause 600ms] <emphasis>Now</emphasis>!" -o mk.wav --timeline mk.json
+python3 - <<'PY' || bad "markup JSON"
+import json
+t = json.load(open("mk.json"))
+assert t["text"] == "Look there. Now!", t["text"]
+assert [w["text"] for w in t["words"]] == ["Look", "there", "Now"]
+assert t["semantic"][0]["kind"] == "left" and t["semantic"][0].get("forced"), t["semantic"]
+p = t["pauses"][0]
+assert abs(p["end"] - p["start"] - 0.6) < 0.01 and t["words"][2]["start"] >= p["end"], p
+PY
+expect_ok "no markup" "$orate" analyze --no-markup --text "Use [brackets] and *stars*." -o nm.json
+expect_error "unknown markup" "unknown markup '\[wave\]' at byte 6" "$orate" analyze --text "Hello [wave] there" -o x.json
+expect_error "unbalanced markup" "unbalanced '\*' at byte 6" "$orate" tts --text "Hello *there" -o x.wav
+expect_error "markup only" "no words to speak once its markup is removed" "$orate" tts --text "[pause 400ms]" -o x.wav
+expect_ok "mixed languages" "$orate" analyze --text "我很happy，let's go左边!" -o mixed.json
+
 # Audio formats, rates and channel counts through sox
 for spec in "flac:-r 16000" "ogg:-r 22050" "wav:-r 8000" "wav:-r 96000 -c 2"; do
   ext="${spec%%:*}"; opts="${spec#*:}"
@@ -129,6 +157,37 @@ sample="$data/speech/tts-alignment-sample"
 if [[ -f "$sample/tts.wav" ]]; then
   expect_ok "align shared sample" "$orate" align --audio "$sample/tts.wav" --text-file "$sample/tts.txt" -o sample.json
 fi
+
+# --- animate
+expect_ok "animate" "$orate" animate --text "Bob bought a map." -o face.csv -o perf.json -o perf.wav
+python3 - <<'PY' || bad "animate outputs"
+import csv, json
+rows = list(csv.reader(open("face.csv")))
+header = rows[0]
+assert header[:3] == ["Timecode", "BlendShapeCount", "EyeBlinkLeft"], header[:3]
+jaw = header.index("JawOpen")
+assert max(float(r[jaw]) for r in rows[1:]) > 0.2
+p = json.load(open("perf.json"))
+assert len(p["face"]["channels"]) == 52 and len(p["face"]["frames"]) == len(rows) - 1
+PY
+expect_ok "animate audio only" "$orate" animate --audio zh.wav --lang cmn -o zface.csv
+expect_error "animate bvh not yet" "unsupported output format '.bvh'" "$orate" animate --text hi -o body.bvh
+expect_error "animate nothing" "give --text" "$orate" animate -o n.csv
+
+# motion-db (body module): build from the Bandai dataset-2 takes (their own .json labels are not
+# orate annotations and are skipped), inspect, and the one-line errors.
+if [[ -d "$data/mocap/bandai/dataset-2" ]]; then
+  expect_ok "motion-db build" "$orate" -q motion-db build "$data/mocap/bandai/dataset-2" -o gestures.omdb
+  expect_ok "motion-db info" "$orate" motion-db info gestures.omdb
+  grep -q "^nodes: " out.log && ok || bad "motion-db info: no nodes line"
+  rm -f gestures.omdb
+fi
+mkdir -p no_bvh
+expect_error "motion-db empty dir" "no .bvh files" "$orate" motion-db build no_bvh -o e.omdb
+expect_error "motion-db missing dir" "no such directory" "$orate" motion-db build absent_dir -o e.omdb
+echo "not a database" > fake.omdb
+expect_error "motion-db info foreign" "not an orate motion database" "$orate" motion-db info fake.omdb
+rm -rf no_bvh fake.omdb
 
 echo "cli: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 namespace orate::test {
 
 inline std::filesystem::path data_dir() {
@@ -22,9 +24,11 @@ inline std::filesystem::path data_file(const std::string& relative) {
   return std::filesystem::exists(path) ? path : std::filesystem::path{};
 }
 
-// A fresh temporary folder for a test's outputs, under the build tree.
+// A fresh temporary folder for a test's outputs, under the build tree. The process id keeps
+// test processes that CTest runs in parallel (one per test case) out of each other's folders.
 inline std::filesystem::path temp_dir(const std::string& name) {
-  auto dir = std::filesystem::path(ORATE_BINARY_DIR) / "test-output" / name;
+  auto dir = std::filesystem::path(ORATE_BINARY_DIR) / "test-output" /
+             (name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

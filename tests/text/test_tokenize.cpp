@@ -53,17 +53,5 @@ TEST(DetectLanguage, CjkMeansMandarin) {
   EXPECT_EQ(detect_language("我有三个想法"), "cmn");
 }
 
-TEST(SplitPhrases, SplitsAtPhrasePunctuation) {
-  auto phrases = split_phrases("Hello, I have three ideas. First: listen!");
-  ASSERT_EQ(phrases.size(), 4u);
-  EXPECT_EQ(phrases[0].text, "Hello,");
-  EXPECT_EQ(phrases[1].first_word, 1u);
-  EXPECT_EQ(phrases[1].word_count, 4u);
-  EXPECT_EQ(phrases[3].text, "listen!");
-  auto zh = split_phrases("你好，我有三个想法。");
-  ASSERT_EQ(zh.size(), 2u);
-  EXPECT_EQ(zh[1].word_count, 6u);
-}
-
 }  // namespace
 }  // namespace orate::text

@@ -5,8 +5,9 @@
 //   auto language = orate::text::detect_language(text);  // "cmn" when the text has CJK, else "en-us"
 //
 // Word tokens are runs of letters and digits (apostrophes and hyphens inside a word are kept:
-// "don't", "well-known"); each CJK ideograph is a token of its own (dictionary segmentation comes
-// with the text-analysis stage). Offsets are bytes into the UTF-8 input.
+// "don't", "well-known"); each CJK ideograph is a token of its own here, as the speech engines
+// read them (analysis.hpp segments Mandarin into dictionary words). Offsets are bytes into the
+// UTF-8 input. Phrases, sentences and tags: analysis.hpp.
 #pragma once
 
 #include <cstddef>
@@ -36,15 +37,5 @@ std::vector<Token> words_of(std::string_view text);  // the word and number toke
 // "cmn" if the text contains CJK ideographs, else "en-us".
 std::string detect_language(std::string_view text);
 
-// Phrases: spans of the text between phrase punctuation (. , ; : ! ? and their full-width forms,
-// dashes). Each phrase lists the indices of its word tokens in words_of(text).
-struct Phrase {
-  std::string text;
-  std::size_t begin = 0;
-  std::size_t end = 0;
-  std::size_t first_word = 0;  // index into words_of(text)
-  std::size_t word_count = 0;
-};
-std::vector<Phrase> split_phrases(std::string_view text);
 
 }  // namespace orate::text
