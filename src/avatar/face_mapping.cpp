@@ -1,5 +1,7 @@
 #include "orate/avatar/face_mapping.hpp"
 
+#include "orate/core/strings.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <map>
@@ -9,13 +11,6 @@ namespace {
 
 using face::BlendShape;
 using B = BlendShape;
-
-bool same_name(std::string_view a, std::string_view b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) ==
-                  std::tolower(static_cast<unsigned char>(y));
-         });
-}
 
 struct TableRow {
   std::string_view name;
@@ -86,7 +81,7 @@ const std::vector<TableRow>& vrm_table() {
 
 const TableRow* find_row(const std::vector<TableRow>& table, std::string_view name) {
   for (const auto& row : table)
-    if (same_name(row.name, name)) return &row;
+    if (iequals_ascii(row.name, name)) return &row;
   return nullptr;
 }
 

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "gltf_internal.hpp"
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/motion/skeleton.hpp"
 
@@ -70,9 +71,7 @@ std::string vrm0_preset(std::string_view preset) {
       {"angry", "angry"},   {"sorrow", "sad"},     {"fun", "relaxed"},
       {"surprised", "surprised"}, {"neutral", "neutral"}, {"lookup", "lookUp"},
       {"lookdown", "lookDown"}, {"lookleft", "lookLeft"}, {"lookright", "lookRight"}};
-  std::string lower;
-  for (char c : preset) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  auto it = kNames.find(lower);
+  auto it = kNames.find(ascii_lower(preset));
   return it == kNames.end() ? std::string{} : it->second;
 }
 

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "orate/body/annotation.hpp"
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/log.hpp"
 #include "orate/motion/analysis.hpp"
@@ -36,9 +37,7 @@ std::vector<SourceFile> find_bvh_files(const fs::path& directory) {
              directory, fs::directory_options::follow_directory_symlink);
          it != fs::recursive_directory_iterator(); ++it) {
       if (!it->is_regular_file()) continue;
-      std::string ext = it->path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(),
-                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      std::string ext = ascii_lower(it->path().extension().string());
       if (ext != ".bvh") continue;
       files.push_back({it->path(), fs::relative(it->path(), directory).generic_string(),
                        it->path().stem().string()});

@@ -9,6 +9,7 @@
 #include "orate/avatar/info.hpp"
 #include "orate/body/build.hpp"
 #include "orate/body/motion_database.hpp"
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/file.hpp"
 #include "orate/core/log.hpp"
@@ -53,9 +54,7 @@ std::pair<std::string, std::string> read_text(const TextInput& input) {
 }
 
 std::string extension_of(const std::string& path) {
-  auto ext = fs::path(path).extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
+  return ascii_lower(fs::path(path).extension().string());
 }
 
 // Checks every output before any work is done, so a bad path fails fast and leaves nothing.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 
 namespace orate::face {
@@ -134,14 +135,6 @@ constexpr std::array<Rotation, kRotationCount> kAllRotations = {
     Rotation::rightEyeYaw, Rotation::rightEyePitch, Rotation::rightEyeRoll,
 };
 
-bool equal_ignoring_case(std::string_view a, std::string_view b) {
-  return a.size() == b.size() &&
-         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) ==
-                  std::tolower(static_cast<unsigned char>(y));
-         });
-}
-
 std::string capitalized(std::string_view camel) {
   std::string out(camel);
   if (!out.empty()) out[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(out[0])));
@@ -177,7 +170,7 @@ std::span<const BlendShape> blend_shapes_in(ShapeGroup group) {
 
 std::optional<BlendShape> find_blend_shape(std::string_view text) {
   for (const auto& info : kShapes)
-    if (equal_ignoring_case(info.name, text)) return info.shape;
+    if (iequals_ascii(info.name, text)) return info.shape;
   return std::nullopt;
 }
 
@@ -194,7 +187,7 @@ std::span<const Rotation> all_rotations() { return kAllRotations; }
 
 std::optional<Rotation> find_rotation(std::string_view text) {
   for (std::size_t i = 0; i < kRotationNames.size(); ++i)
-    if (equal_ignoring_case(kRotationNames[i], text)) return kAllRotations[i];
+    if (iequals_ascii(kRotationNames[i], text)) return kAllRotations[i];
   return std::nullopt;
 }
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/file.hpp"
 #include "orate/core/log.hpp"
@@ -27,18 +28,9 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-bool iequal(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (std::tolower(static_cast<unsigned char>(a[i])) !=
-        std::tolower(static_cast<unsigned char>(b[i])))
-      return false;
-  }
-  return true;
-}
 
 bool istarts_with(std::string_view s, std::string_view prefix) {
-  return s.size() >= prefix.size() && iequal(s.substr(0, prefix.size()), prefix);
+  return s.size() >= prefix.size() && iequals_ascii(s.substr(0, prefix.size()), prefix);
 }
 
 // Parses a whole token as a double (accepts a leading '+', which from_chars does not).
@@ -96,7 +88,7 @@ class Lexer {
   Token expect(std::string_view keyword, std::string_view where) {
     Token token = next();
     if (token.text.empty()) error(token.line, "file ends where '{}' {} was expected", keyword, where);
-    if (!iequal(token.text, keyword))
+    if (!iequals_ascii(token.text, keyword))
       error(token.line, "expected '{}' {}, found '{}'", keyword, where, token.text);
     return token;
   }
@@ -150,9 +142,9 @@ class HierarchyParser {
     for (;;) {
       Token token = lexer_.peek();
       if (token.text.empty()) lexer_.error(token.line, "file ends before the MOTION block");
-      if (iequal(token.text, "MOTION")) break;
+      if (iequals_ascii(token.text, "MOTION")) break;
       lexer_.next();
-      if (!iequal(token.text, "ROOT"))
+      if (!iequals_ascii(token.text, "ROOT"))
         lexer_.error(token.line, "expected ROOT or MOTION, found '{}'", token.text);
       parse_joint(-1, token.line, "ROOT");
     }
@@ -196,18 +188,18 @@ class HierarchyParser {
       Token token = lexer_.next();
       if (token.text.empty())
         lexer_.error(token.line, "file ends inside joint '{}' (missing '}}')", joint.name);
-      if (iequal(token.text, "OFFSET")) {
+      if (iequals_ascii(token.text, "OFFSET")) {
         if (index >= 0) lexer_.error(token.line, "OFFSET of '{}' after its children", joint.name);
         if (offset) lexer_.error(token.line, "joint '{}' has two OFFSETs", joint.name);
         offset = lexer_.vector(fmt::format("OFFSET of '{}'", joint.name)) * scale_;
-      } else if (iequal(token.text, "CHANNELS")) {
+      } else if (iequals_ascii(token.text, "CHANNELS")) {
         if (index >= 0) lexer_.error(token.line, "CHANNELS of '{}' after its children", joint.name);
         if (channels) lexer_.error(token.line, "joint '{}' has two CHANNELS lines", joint.name);
         channels = parse_channels(joint.name);
-      } else if (iequal(token.text, "JOINT")) {
+      } else if (iequals_ascii(token.text, "JOINT")) {
         add_to_skeleton(token.line);
         parse_joint(index, token.line, "JOINT");
-      } else if (iequal(token.text, "End")) {
+      } else if (iequals_ascii(token.text, "End")) {
         add_to_skeleton(token.line);
         lexer_.expect("Site", "after 'End'");
         lexer_.expect("{", fmt::format("after End Site of '{}'", joint.name));
@@ -220,7 +212,7 @@ class HierarchyParser {
       } else if (token.text == "}") {
         add_to_skeleton(token.line);
         return;
-      } else if (iequal(token.text, "MOTION") || iequal(token.text, "ROOT")) {
+      } else if (iequals_ascii(token.text, "MOTION") || iequals_ascii(token.text, "ROOT")) {
         lexer_.error(token.line, "'{}' inside joint '{}' (missing '}}')", token.text, joint.name);
       } else {
         lexer_.error(token.line, "unexpected '{}' in joint '{}'", token.text, joint.name);
@@ -312,12 +304,12 @@ void parse_motion(Lexer& lexer, const Skeleton& skeleton, double length_scale, C
     lexer.error(frames_token.line, "'Frames: {}': the clip has no frames", frame_count);
 
   Token frame_word = lexer.next();
-  if (!iequal(frame_word.text, "Frame"))
+  if (!iequals_ascii(frame_word.text, "Frame"))
     lexer.error(frame_word.line, "expected 'Frame Time:' after Frames, found '{}'",
                 frame_word.text.empty() ? "end of file" : frame_word.text);
   Token time_word = lexer.next();
   std::string_view time_text;
-  if (iequal(time_word.text, "Time:")) {
+  if (iequals_ascii(time_word.text, "Time:")) {
     time_text = lexer.next().text;
   } else if (istarts_with(time_word.text, "Time:")) {
     time_text = time_word.text.substr(5);

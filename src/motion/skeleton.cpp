@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 
 namespace orate::motion {
@@ -13,13 +14,6 @@ namespace {
 
 constexpr std::array<std::string_view, 6> kChannelNames = {
     "Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
-
-bool iequal(std::string_view a, std::string_view b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) ==
-                  std::tolower(static_cast<unsigned char>(y));
-         });
-}
 
 bool finite(const Vec3& v) { return v.allFinite(); }
 
@@ -31,7 +25,7 @@ std::string_view channel_name(Channel channel) {
 
 std::optional<Channel> parse_channel_name(std::string_view name) {
   for (std::size_t i = 0; i < kChannelNames.size(); ++i) {
-    if (iequal(name, kChannelNames[i])) return static_cast<Channel>(i);
+    if (iequals_ascii(name, kChannelNames[i])) return static_cast<Channel>(i);
   }
   return std::nullopt;
 }

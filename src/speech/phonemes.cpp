@@ -1,5 +1,7 @@
 #include "orate/speech/phonemes.hpp"
 
+#include "orate/core/strings.hpp"
+
 #include <array>
 #include <cctype>
 #include <unordered_map>
@@ -259,8 +261,7 @@ ArpabetPhone parse_arpabet(std::string_view phone) {
     out.stress = phone.back() - '0';
     phone.remove_suffix(1);
   }
-  out.symbol.reserve(phone.size());
-  for (char c : phone) out.symbol += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  out.symbol = ascii_upper(phone);
   return out;
 }
 

@@ -27,6 +27,7 @@
 #include <memory>
 #include <mutex>
 
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/handle.hpp"
 
@@ -73,18 +74,6 @@ constexpr std::string_view kSearchName = "orate_align";
 // Transition probability of the optional silence between words (the phone chain itself has
 // probability 1, so the language score only ever charges for silences).
 constexpr double kSilenceProbability = 0.5;
-
-std::string to_lower(std::string_view text) {
-  std::string out(text);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string to_upper(std::string_view text) {
-  std::string out(text);
-  for (char& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return out;
-}
 
 // sphinxbase keeps process-wide state (its log handle) that decoder creation touches, and is not
 // documented as thread-safe: creating decoders and building searches go through this lock.
@@ -197,7 +186,7 @@ DecoderPtr make_aligner(const std::string& model_dir) {
                                 std::to_string(counter.fetch_add(1)) + ".dict");
   {
     std::ofstream dict(dict_path);
-    for (auto phone : kPhones) dict << to_lower(phone) << ' ' << phone << '\n';
+    for (auto phone : kPhones) dict << ascii_lower(phone) << ' ' << phone << '\n';
     dict << kSilenceWord << " SIL\n";
     if (!dict) fail("{}: cannot write the aligner's phone dictionary", dict_path.string());
   }
@@ -286,7 +275,7 @@ std::string canonical_phone(std::string_view phone) {
   while (!phone.empty() && std::isdigit(static_cast<unsigned char>(phone.back()))) {
     phone.remove_suffix(1);
   }
-  return to_upper(phone);
+  return ascii_upper(phone);
 }
 
 struct GrammarPhone {
@@ -314,7 +303,7 @@ std::unique_ptr<fsg_model_t, FsgFree> linear_grammar(const std::vector<GrammarPh
   fsg_model_trans_add(fsg.get(), 0, 0, silence_logp, silence);
   for (std::size_t i = 0; i < phones.size(); ++i) {
     const auto from = static_cast<int32>(i);
-    const int32 word = fsg_model_word_add(fsg.get(), to_lower(phones[i].symbol).c_str());
+    const int32 word = fsg_model_word_add(fsg.get(), ascii_lower(phones[i].symbol).c_str());
     fsg_model_trans_add(fsg.get(), from, from + 1, 0, word);
     const bool word_ends = i + 1 == phones.size() || phones[i + 1].word != phones[i].word;
     if (word_ends) fsg_model_trans_add(fsg.get(), from + 1, from + 1, silence_logp, silence);
@@ -429,7 +418,7 @@ CmuDictionary::CmuDictionary() {
     for (auto phone = next_token(); !phone.empty(); phone = next_token()) {
       phones.emplace_back(phone);
     }
-    if (!phones.empty()) entries_[to_lower(word)].push_back(std::move(phones));
+    if (!phones.empty()) entries_[ascii_lower(word)].push_back(std::move(phones));
   }
   if (entries_.empty()) fail("{}: no pronunciations found", path.string());
 }
@@ -440,7 +429,7 @@ const CmuDictionary& CmuDictionary::instance() {
 }
 
 std::vector<std::vector<std::string>> CmuDictionary::lookup(std::string_view word) const {
-  auto it = entries_.find(to_lower(word));
+  auto it = entries_.find(ascii_lower(word));
   return it == entries_.end() ? std::vector<std::vector<std::string>>{} : it->second;
 }
 
@@ -512,7 +501,7 @@ std::vector<std::string> recognize_words(const audio::AudioBuffer& audio) {
     if (is_filler(word)) continue;
     // "read(2)": an alternative pronunciation of "read".
     if (auto open = word.find('('); open != std::string::npos && open > 0) word.resize(open);
-    words.push_back(to_lower(word));
+    words.push_back(ascii_lower(word));
   }
   return words;
 }

@@ -5,6 +5,7 @@
 
 #include "espeak_engine.hpp"
 #include "flite_engine.hpp"
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/utf8.hpp"
 #include "orate/speech/phonemes.hpp"
@@ -89,12 +90,6 @@ SpeechTrack synthesize_espeak(std::string_view text, const TtsOptions& options,
   return track;
 }
 
-std::string upper(std::string_view s) {
-  std::string out(s);
-  for (auto& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return out;
-}
-
 std::string lower_letters(std::string_view s) {
   std::string out;
   for (char c : s) {
@@ -132,7 +127,7 @@ SpeechTrack synthesize_flite(std::string_view text, const TtsOptions& options,
   for (const auto& segment : output.segments) {
     double end = std::min(static_cast<double>(segment.end), duration);
     bool pause = segment.phone == "pau";
-    auto symbol = upper(segment.phone);
+    auto symbol = ascii_upper(segment.phone);
     if (symbol == "AX") symbol = "AH";
     int token = pause || segment.token < 0 ? -1 : token_of_flite[segment.token];
     builder.push(pause ? std::vector<std::string_view>{} : std::vector<std::string_view>{symbol},

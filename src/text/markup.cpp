@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cstdlib>
 
+#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/utf8.hpp"
 
@@ -15,30 +16,18 @@ constexpr std::string_view kKnown =
     "<break time=\"400ms\"/>, <emphasis>...</emphasis>; write \\[ \\* \\< for the characters";
 constexpr double kMaxPauseSeconds = 10.0;
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (auto& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 bool is_word_char(unsigned char c) { return std::isalnum(c) || c >= 0x80; }
 
 // "400ms", "400 ms", "1.5s", "2 s": seconds, or nullopt.
 std::optional<double> parse_duration(std::string_view s) {
-  s = trim(s);
+  s = trim_ascii(s);
   std::string number;
   std::size_t i = 0;
   while (i < s.size() && (std::isdigit(static_cast<unsigned char>(s[i])) || s[i] == '.'))
     number += s[i++];
   if (number.empty()) return std::nullopt;
-  auto unit = trim(s.substr(i));
+  auto unit = trim_ascii(s.substr(i));
   char* stop = nullptr;
   double value = std::strtod(number.c_str(), &stop);
   if (*stop != '\0') return std::nullopt;
@@ -100,13 +89,13 @@ class Parser {
     if (close == std::string_view::npos || (reopen != std::string_view::npos && reopen < close))
       fail("{}: unclosed '[' at byte {} ({})", what_, at, kKnown);
     auto whole = in_.substr(at, close - at + 1);
-    auto body = trim(in_.substr(at + 1, close - at - 1));
+    auto body = trim_ascii(in_.substr(at + 1, close - at - 1));
     auto name_end = body.find_first_of(": ");
-    auto name = lower(body.substr(0, name_end));
-    auto arg = name_end == std::string_view::npos ? std::string_view{} : trim(body.substr(name_end + 1));
+    auto name = ascii_lower(body.substr(0, name_end));
+    auto arg = name_end == std::string_view::npos ? std::string_view{} : trim_ascii(body.substr(name_end + 1));
     char separator = name_end == std::string_view::npos ? '\0' : body[name_end];
     if (name == "gesture" && separator == ':') {
-      auto value = lower(arg);
+      auto value = ascii_lower(arg);
       bool valid = !value.empty();
       for (char ch : value) valid &= std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
       if (!valid) fail("{}: '{}' at byte {} needs a gesture kind or clip name", what_, whole, at);
@@ -116,7 +105,7 @@ class Parser {
       out_.gestures.push_back(std::move(gesture));
     } else if (name == "emotion" && separator == ':') {
       auto space = arg.find(' ');
-      auto tag_name = lower(arg.substr(0, space));
+      auto tag_name = ascii_lower(arg.substr(0, space));
       MarkupEmotion emotion{at, out_.text.size(), std::string_view::npos, std::nullopt, 0.7};
       if (tag_name != "neutral") {
         auto tag = intention_tag_named(tag_name);
@@ -126,7 +115,7 @@ class Parser {
         emotion.tag = *tag;
       }
       if (space != std::string_view::npos) {
-        std::string number(trim(arg.substr(space + 1)));
+        std::string number(trim_ascii(arg.substr(space + 1)));
         char* stop = nullptr;
         double value = std::strtod(number.c_str(), &stop);
         if (number.empty() || *stop != '\0' || !(value >= 0.0 && value <= 1.0))
@@ -166,11 +155,11 @@ class Parser {
     if (close == std::string_view::npos)
       fail("{}: unclosed '<' at byte {} ({})", what_, at, kKnown);
     auto whole = in_.substr(at, close - at + 1);
-    auto body = trim(in_.substr(at + 1, close - at - 1));
+    auto body = trim_ascii(in_.substr(at + 1, close - at - 1));
     bool self_closing = !body.empty() && body.back() == '/';
-    if (self_closing) body = trim(body.substr(0, body.size() - 1));
+    if (self_closing) body = trim_ascii(body.substr(0, body.size() - 1));
     auto name_end = body.find_first_of(" \t");
-    auto name = lower(body.substr(0, name_end));
+    auto name = ascii_lower(body.substr(0, name_end));
     auto attributes = name_end == std::string_view::npos ? std::string_view{} : body.substr(name_end);
     auto attribute = [&](std::string_view key) -> std::optional<std::string> {
       auto k = attributes.find(std::string(key) + "=");
