@@ -10,6 +10,7 @@
 #include <string>
 
 #include "orate/motion/bone_map.hpp"
+#include "orate/motion/clip.hpp"
 #include "orate/motion/skeleton.hpp"
 
 namespace orate::motion::test {
@@ -160,5 +161,45 @@ inline double angle_degrees(const Vec3& a, const Vec3& b) {
   const double c = std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0);
   return std::acos(c) * 180.0 / std::numbers::pi;
 }
+
+// Bone segments whose directions a retargeted clip must keep: shoulders and limbs, and (where the
+// two skeletons' neck chains agree) the neck.
+struct BonePair {
+  Bone from;
+  Bone to;
+};
+inline const std::vector<BonePair> kLimbBones = {
+    {Bone::left_shoulder, Bone::left_upper_arm},   {Bone::left_upper_arm, Bone::left_lower_arm},
+    {Bone::left_lower_arm, Bone::left_hand},       {Bone::right_shoulder, Bone::right_upper_arm},
+    {Bone::right_upper_arm, Bone::right_lower_arm}, {Bone::right_lower_arm, Bone::right_hand},
+    {Bone::left_upper_leg, Bone::left_lower_leg},  {Bone::left_lower_leg, Bone::left_foot},
+    {Bone::right_upper_leg, Bone::right_lower_leg}, {Bone::right_lower_leg, Bone::right_foot}};
+inline const std::vector<BonePair> kNeckBones = {{Bone::neck, Bone::head}};
+
+inline Vec3 bone_direction(const std::vector<Transform>& world, const BoneMap& bones,
+                           BonePair pair) {
+  return world[static_cast<std::size_t>(bones.require(pair.to))].position -
+         world[static_cast<std::size_t>(bones.require(pair.from))].position;
+}
+
+// Worst angle over all frames between a target bone and the source bone turned into the target's
+// axes.
+inline double worst_direction_error(const Clip& source, const BoneMap& source_bones,
+                                    const Clip& target, const BoneMap& target_bones,
+                                    const Mat3& basis,
+                                    const std::vector<BonePair>& pairs = kLimbBones) {
+  double worst = 0.0;
+  for (int f = 0; f < source.frame_count(); ++f) {
+    const auto a = forward_kinematics(source.skeleton, source.frames[f]);
+    const auto b = forward_kinematics(target.skeleton, target.frames[f]);
+    for (const BonePair& pair : pairs) {
+      if (!source_bones.has(pair.from) || !target_bones.has(pair.from)) continue;
+      worst = std::max(worst, angle_degrees(basis * bone_direction(a, source_bones, pair),
+                                            bone_direction(b, target_bones, pair)));
+    }
+  }
+  return worst;
+}
+
 
 }  // namespace orate::motion::test

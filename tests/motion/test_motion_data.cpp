@@ -35,34 +35,6 @@ std::vector<std::filesystem::path> bandai_files() {
   return files;
 }
 
-struct BonePair {
-  Bone from;
-  Bone to;
-};
-const std::vector<BonePair> kArmsAndLegs = {
-    {Bone::left_upper_arm, Bone::left_lower_arm},   {Bone::left_lower_arm, Bone::left_hand},
-    {Bone::right_upper_arm, Bone::right_lower_arm}, {Bone::right_lower_arm, Bone::right_hand},
-    {Bone::left_shoulder, Bone::left_upper_arm},    {Bone::right_shoulder, Bone::right_upper_arm},
-    {Bone::left_upper_leg, Bone::left_lower_leg},   {Bone::left_lower_leg, Bone::left_foot},
-    {Bone::right_upper_leg, Bone::right_lower_leg}, {Bone::right_lower_leg, Bone::right_foot}};
-
-double worst_direction_error(const Clip& source, const BoneMap& source_bones, const Clip& target,
-                             const BoneMap& target_bones, const Mat3& basis) {
-  double worst = 0.0;
-  for (int f = 0; f < source.frame_count(); ++f) {
-    const auto a = forward_kinematics(source.skeleton, source.frames[f]);
-    const auto b = forward_kinematics(target.skeleton, target.frames[f]);
-    for (const BonePair& pair : kArmsAndLegs) {
-      auto direction = [&](const std::vector<Transform>& world, const BoneMap& bones) {
-        return Vec3(world[bones.require(pair.to)].position - world[bones.require(pair.from)].position);
-      };
-      worst = std::max(worst, test::angle_degrees(basis * direction(a, source_bones),
-                                                  direction(b, target_bones)));
-    }
-  }
-  return worst;
-}
-
 double hips_height_ratio_error(const Clip& source, const BoneMap& source_bones, const Clip& target,
                                const BoneMap& target_bones, const Retargeter& retargeter) {
   double worst = 0.0;
@@ -193,7 +165,7 @@ TEST(ZeggsTake, RetargetsToAMixamoStyleAvatar) {
                               prepare_humanoid(avatar, avatar_bones, avatar.rest_pose()));
   EXPECT_TRUE(retargeter.basis().isApprox(Mat3::Identity(), 1e-9));
   const Clip result = retargeter.retarget(clip);
-  EXPECT_LT(worst_direction_error(clip, bones, result, avatar_bones, retargeter.basis()),
+  EXPECT_LT(test::worst_direction_error(clip, bones, result, avatar_bones, retargeter.basis()),
             kDirectionToleranceDegrees);
   EXPECT_LT(hips_height_ratio_error(clip, bones, result, avatar_bones, retargeter), 1e-9);
   // Centimetres to metres through the leg lengths (ZEGGS legs about 0.8 m, the avatar's 0.84).
@@ -254,7 +226,7 @@ TEST(BandaiTakes, RetargetToAMixamoStyleAvatar) {
     const Retargeter retargeter(prepare_humanoid(clip, bones), to);
     const Clip result = retargeter.retarget(clip);
     frames += result.frame_count();
-    EXPECT_LT(worst_direction_error(clip, bones, result, avatar_bones, retargeter.basis()),
+    EXPECT_LT(test::worst_direction_error(clip, bones, result, avatar_bones, retargeter.basis()),
               kDirectionToleranceDegrees)
         << files[i];
     EXPECT_LT(hips_height_ratio_error(clip, bones, result, avatar_bones, retargeter), 1e-9) << files[i];
@@ -279,7 +251,7 @@ TEST(BandaiTakes, RetargetOntoTheZeggsSkeleton) {
   const Retargeter retargeter(prepare_humanoid(gesture, gesture_bones),
                               prepare_humanoid(zeggs.skeleton, zeggs_bones, zeggs.skeleton.rest_pose()));
   const Clip result = retargeter.retarget(gesture);
-  EXPECT_LT(worst_direction_error(gesture, gesture_bones, result, zeggs_bones, retargeter.basis()),
+  EXPECT_LT(test::worst_direction_error(gesture, gesture_bones, result, zeggs_bones, retargeter.basis()),
             kDirectionToleranceDegrees);
   EXPECT_LT(hips_height_ratio_error(gesture, gesture_bones, result, zeggs_bones, retargeter), 1e-9);
   // Both in centimetres with similar legs.

@@ -13,40 +13,6 @@ namespace {
 // rounding.
 constexpr double kDirectionToleranceDegrees = 0.5;
 
-struct BonePair {
-  Bone from;
-  Bone to;
-};
-const std::vector<BonePair> kLimbBones = {
-    {Bone::left_shoulder, Bone::left_upper_arm},   {Bone::left_upper_arm, Bone::left_lower_arm},
-    {Bone::left_lower_arm, Bone::left_hand},       {Bone::right_shoulder, Bone::right_upper_arm},
-    {Bone::right_upper_arm, Bone::right_lower_arm}, {Bone::right_lower_arm, Bone::right_hand},
-    {Bone::left_upper_leg, Bone::left_lower_leg},  {Bone::left_lower_leg, Bone::left_foot},
-    {Bone::right_upper_leg, Bone::right_lower_leg}, {Bone::right_lower_leg, Bone::right_foot},
-    {Bone::neck, Bone::head}};
-
-Vec3 bone_direction(const std::vector<Transform>& world, const BoneMap& bones, BonePair pair) {
-  return world[static_cast<std::size_t>(bones.require(pair.to))].position -
-         world[static_cast<std::size_t>(bones.require(pair.from))].position;
-}
-
-// Worst angle over all frames between a target bone and the source bone turned into the target's
-// axes.
-double worst_direction_error(const Clip& source, const BoneMap& source_bones, const Clip& target,
-                             const BoneMap& target_bones, const Mat3& basis) {
-  double worst = 0.0;
-  for (int f = 0; f < source.frame_count(); ++f) {
-    const auto a = forward_kinematics(source.skeleton, source.frames[f]);
-    const auto b = forward_kinematics(target.skeleton, target.frames[f]);
-    for (const BonePair& pair : kLimbBones) {
-      if (!source_bones.has(pair.from) || !target_bones.has(pair.from)) continue;
-      worst = std::max(worst, test::angle_degrees(basis * bone_direction(a, source_bones, pair),
-                                                  bone_direction(b, target_bones, pair)));
-    }
-  }
-  return worst;
-}
-
 TEST(TPose, MixamoRestIsAlreadyATPose) {
   const Skeleton s = test::make_mixamo_skeleton();
   const BoneMap bones = map_bones(s);
@@ -93,7 +59,11 @@ TEST(Retarget, BandaiLikeToMixamoKeepsBoneDirectionsAndScalesTheRoot) {
   const Clip result = retargeter.retarget(source);
   ASSERT_EQ(result.frame_count(), source.frame_count());
   EXPECT_DOUBLE_EQ(result.frame_rate, 30.0);
-  EXPECT_LT(worst_direction_error(source, source_bones, result, avatar_bones, retargeter.basis()),
+  const Mat3 basis = retargeter.basis();
+  EXPECT_LT(test::worst_direction_error(source, source_bones, result, avatar_bones, basis),
+            kDirectionToleranceDegrees);
+  EXPECT_LT(test::worst_direction_error(source, source_bones, result, avatar_bones, basis,
+                                        test::kNeckBones),
             kDirectionToleranceDegrees);
   const int source_hips = source_bones.require(Bone::hips);
   const int target_hips = avatar_bones.require(Bone::hips);
