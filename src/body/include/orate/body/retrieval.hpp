@@ -1,0 +1,122 @@
+// Retrieval: the path through the motion graph that follows the text's meaning and the speech's
+// rhythm (issue 4, item 5).
+//
+//   using namespace orate::body;
+//   MotionDatabase db = load_motion_database("gestures.omdb");
+//   RetrievalInput input;
+//   input.duration_seconds = 12.4;
+//   input.cues = {{orate::text::SemanticKind::thanks, /*stroke_time=*/3.1, /*first_word=*/7,
+//                  /*word_count=*/2}};
+//   input.onset_envelope = envelope;  // per frame at db.frame_rate, e.g. from audio::Features
+//   RetrievalOptions options;
+//   options.seed = 7;                 // another seed: another valid plan
+//   RetrievalPlan plan = retrieve_motion(db, input, options);
+//   for (const PlannedNode& p : plan.nodes) play(p.node, p.start_seconds, p.end_seconds, p.warp);
+//
+// Method (docs/motion-db.md, "Retrieval"): a Viterbi search over (node, slot end frame). A slot
+// plays one node time-warped by one of `warp_steps` factors in [min_warp, max_warp]; consecutive
+// slots are joined only by graph edges (a take's consecutive nodes are edges of cost 0). The path
+// minimises C = lambda_t * sum C_t + sum C_p, where C_t is the edge cost divided by the database's
+// sigma, and C_p is lambda_s * C_s for a slot holding semantic cues (C_s: stroke-time mismatch in
+// units of stroke_tolerance_seconds per cue; a node of the wrong kind costs kWrongKindCost) and
+// lambda_r * C_r * slot seconds otherwise (C_r = (1 - correlation) / 2, in [0, 1], between the
+// node's motion-strength curve and the onset envelope over the slot, both resampled to
+// kRhythmBins bins; in a silent slot the node's mean strength relative to the database's
+// strongest node, so silence gets idle motion).
+// A seed adds Gumbel noise (scaled by `temperature`) to every candidate slot's cost: the same
+// seed gives the same plan, another seed another near-optimal one. The body module does not
+// depend on audio: the caller computes the envelope (onset strength with accents) itself.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "orate/body/motion_database.hpp"
+#include "orate/text/tags.hpp"
+
+namespace orate::body {
+
+// Bins both curves are resampled to before the rhythm correlation.
+inline constexpr int kRhythmBins = 16;
+// C_s of a node whose kind differs from a cue in its slot (per cue): effectively forbidden.
+inline constexpr double kWrongKindCost = 1000.0;
+// C_s of a semantic node in a slot with no cue of its kind (a gesture nobody asked for).
+inline constexpr double kUnrequestedGestureCost = 2.0;
+// Cost per fully trimmed slot when the last node runs past the speech's end (prorated).
+inline constexpr double kOverrunCost = 1.0;
+// A slot is silent when its envelope's mean is below this fraction of the whole envelope's mean.
+inline constexpr double kSilenceFraction = 0.2;
+// The envelope may differ from round(duration * frame_rate) by this many frames (rounding).
+inline constexpr int kEnvelopeLengthSlackFrames = 2;
+
+// One semantic tag of the text with the time of its stroke in the speech.
+struct SemanticCue {
+  text::SemanticKind kind = text::SemanticKind::emphasis;
+  double stroke_time = 0.0;  // seconds from the speech's start: the keyword's stressed syllable
+  std::size_t first_word = 0, word_count = 1;  // the words it spans (carried into the plan)
+};
+
+struct RetrievalInput {
+  double duration_seconds = 0.0;  // > 0
+  std::vector<SemanticCue> cues;  // any order; stroke times within [0, duration]
+  // Onset envelope of the speech, one value per frame at the database frame rate (>= 0, any
+  // scale). Empty: no rhythm information (every slot counts as silent).
+  std::vector<float> onset_envelope;
+};
+
+struct RetrievalOptions {
+  // Weight of the transition cost (edge cost / sigma); [0, 100]. Default 1.
+  double lambda_t = 1.0;
+  // Weight of the semantic cost; [0, 100]. Default 1.
+  double lambda_s = 1.0;
+  // Weight of the rhythm cost; [0, 100]. Default 1.
+  double lambda_r = 1.0;
+  // Seed of the Gumbel noise; any value. Default 0.
+  std::uint64_t seed = 0;
+  // Diversity temperature: scale of the (centred) Gumbel noise added to each candidate slot's
+  // cost; [0, 10]. 0: the optimum, whatever the seed. Default 0.1.
+  double temperature = 0.1;
+  // Time-warp bounds: slot duration / node duration; min_warp in [0.5, 1], max_warp in [1, 2].
+  // Defaults 0.8 and 1.25.
+  double min_warp = 0.8;
+  double max_warp = 1.25;
+  // Warp factors tried per node, geometrically spaced over [min_warp, max_warp] (1: only 1.0);
+  // [1, 32]. Default 5.
+  int warp_steps = 5;
+  // Stroke-time mismatch that costs 1 (C_s is linear in the mismatch); (0, 10] s. Default 0.3.
+  double stroke_tolerance_seconds = 0.3;
+};
+
+// One slot of the plan: a database node played time-warped over [start_seconds, end_seconds).
+struct PlannedNode {
+  int node = 0;
+  double start_seconds = 0.0, end_seconds = 0.0;  // in the speech
+  // Slot duration / node duration (> 1: slowed down), within the options' bounds.
+  double warp = 1.0;
+  // Node frames played from the node's first frame: all of them, except for a last node trimmed
+  // at the speech's end (or a speech shorter than any node).
+  int node_frames = 0;
+  // Unweighted costs: the edge into this node / sigma (0 for the first), semantic C_s, rhythm
+  // C_r in [0, 1] (the search weighs it by the slot's seconds).
+  double transition_cost = 0.0, semantic_cost = 0.0, rhythm_cost = 0.0;
+  // The cue (index into RetrievalInput::cues) this node performs, if any.
+  std::optional<std::size_t> cue;
+};
+
+struct RetrievalPlan {
+  std::vector<PlannedNode> nodes;  // contiguous from 0 to duration_seconds
+  double duration_seconds = 0.0;
+  double total_cost = 0.0;  // C of the chosen path (weighted, without the noise)
+  // Cues whose kind the database lacks (or SemanticKind::clip): retrieved as beat gestures.
+  std::vector<std::size_t> fallback_cues;
+};
+
+// Throws orate::Error on a database without nodes, a non-positive duration, a cue outside the
+// speech, an envelope of the wrong length or with negative / non-finite values, or an option out
+// of range. A cue whose kind the database lacks falls back to a beat node (orate::log::warn).
+RetrievalPlan retrieve_motion(const MotionDatabase& db, const RetrievalInput& input,
+                              const RetrievalOptions& options = {});
+
+}  // namespace orate::body

@@ -1,0 +1,448 @@
+// Retrieval: Viterbi over (node, slot end frame); see retrieval.hpp and docs/motion-db.md.
+#include "orate/body/retrieval.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "orate/core/error.hpp"
+#include "orate/core/log.hpp"
+
+namespace orate::body {
+namespace {
+
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
+// Below this norm a resampled curve counts as flat (no correlation can be measured).
+constexpr double kFlatCurveNorm = 1e-9;
+constexpr double kEulerGamma = 0.57721566490153286;
+constexpr auto kBins = static_cast<std::size_t>(kRhythmBins);
+
+std::size_t u(int i) { return static_cast<std::size_t>(i); }
+
+void check_range(const char* name, double value, double low, double high) {
+  if (!std::isfinite(value) || value < low || value > high)
+    fail("retrieval: option {} = {} is outside [{}, {}]", name, value, low, high);
+}
+
+void check_options(const RetrievalOptions& o) {
+  check_range("lambda_t", o.lambda_t, 0.0, 100.0);
+  check_range("lambda_s", o.lambda_s, 0.0, 100.0);
+  check_range("lambda_r", o.lambda_r, 0.0, 100.0);
+  check_range("temperature", o.temperature, 0.0, 10.0);
+  check_range("min_warp", o.min_warp, 0.5, 1.0);
+  check_range("max_warp", o.max_warp, 1.0, 2.0);
+  check_range("warp_steps", o.warp_steps, 1, 32);
+  if (!std::isfinite(o.stroke_tolerance_seconds) || o.stroke_tolerance_seconds <= 0.0 ||
+      o.stroke_tolerance_seconds > 10.0)
+    fail("retrieval: option stroke_tolerance_seconds = {} is outside (0, 10]",
+         o.stroke_tolerance_seconds);
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// The centred Gumbel(0, 1) distribution's quantiles at (i + 0.5) / kGumbelTableSize: sampling
+// by table lookup keeps two logarithms out of the search's inner loop.
+constexpr std::size_t kGumbelTableBits = 12;
+constexpr std::size_t kGumbelTableSize = std::size_t{1} << kGumbelTableBits;
+
+const std::array<double, kGumbelTableSize>& gumbel_table() {
+  static const std::array<double, kGumbelTableSize> table = [] {
+    std::array<double, kGumbelTableSize> t{};
+    for (std::size_t i = 0; i < kGumbelTableSize; ++i) {
+      const double uniform = (static_cast<double>(i) + 0.5) / static_cast<double>(kGumbelTableSize);
+      t[i] = -std::log(-std::log(uniform)) - kEulerGamma;
+    }
+    return t;
+  }();
+  return table;
+}
+
+// Centred Gumbel(0, 1) sample, a pure function of (seed, node, start, length); `seed_hash` is
+// splitmix64(seed).
+double gumbel(const std::array<double, kGumbelTableSize>& table, std::uint64_t seed_hash, int node,
+              int start, int length) {
+  const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(node)) << 40) ^
+                            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(start)) << 16) ^
+                            static_cast<std::uint64_t>(static_cast<std::uint32_t>(length));
+  const std::uint64_t h = splitmix64(seed_hash ^ key);
+  return table[static_cast<std::size_t>(h >> (64 - kGumbelTableBits))];
+}
+
+// Mean of a piecewise-constant curve over [a, b) (frame units) from its prefix sums.
+double integral(const std::vector<double>& cum, const std::vector<double>& values, double x) {
+  const auto last = static_cast<double>(values.size());
+  x = std::clamp(x, 0.0, last);
+  const auto i = static_cast<std::size_t>(x);
+  if (i >= values.size()) return cum.back();
+  return cum[i] + (x - static_cast<double>(i)) * values[i];
+}
+
+void bin_means(const std::vector<double>& cum, const std::vector<double>& values, double start,
+               double length, std::array<double, kBins>& out) {
+  const double width = length / static_cast<double>(kBins);
+  double previous = integral(cum, values, start);
+  for (std::size_t k = 0; k < kBins; ++k) {
+    const double next = integral(cum, values, start + width * static_cast<double>(k + 1));
+    out[k] = (next - previous) / width;
+    previous = next;
+  }
+}
+
+std::vector<double> prefix_sums(const std::vector<double>& values) {
+  std::vector<double> cum(values.size() + 1, 0.0);
+  for (std::size_t i = 0; i < values.size(); ++i) cum[i + 1] = cum[i] + values[i];
+  return cum;
+}
+
+// Centres `bins` in place; returns their norm.
+double centre(std::array<double, kBins>& bins, double& mean) {
+  mean = std::accumulate(bins.begin(), bins.end(), 0.0) / static_cast<double>(kBins);
+  double norm = 0.0;
+  for (double& b : bins) {
+    b -= mean;
+    norm += b * b;
+  }
+  return std::sqrt(norm);
+}
+
+struct Cue {
+  double time = 0.0;  // seconds
+  std::optional<text::SemanticKind> kind;  // nullopt: falls back to a beat node
+  std::size_t index = 0;  // into RetrievalInput::cues
+};
+
+struct SlotCost {
+  double semantic = 0.0, rhythm = 0.0;
+  std::optional<std::size_t> cue;
+};
+
+class Search {
+ public:
+  Search(const MotionDatabase& db, const RetrievalInput& input, const RetrievalOptions& options)
+      : db_(db), options_(options) {
+    fps_ = db.frame_rate;
+    node_count_ = static_cast<int>(db.nodes.size());
+    speech_frames_ = std::max(1, static_cast<int>(std::lround(input.duration_seconds * fps_)));
+    duration_ = input.duration_seconds;
+    sigma_ = db.report.sigma > 0.0 ? db.report.sigma : 1.0;
+    prepare_lengths();
+    prepare_envelope(input.onset_envelope);
+    prepare_nodes();
+    prepare_cues(input.cues);
+  }
+
+  RetrievalPlan run();
+
+ private:
+  void prepare_lengths();
+  void prepare_envelope(const std::vector<float>& envelope);
+  void prepare_nodes();
+  void prepare_cues(const std::vector<SemanticCue>& cues);
+  SlotCost slot_cost(int node, int start, int length);
+  double weighted(const SlotCost& c, int start, int length) const {
+    // Rhythm cost per second of slot, so that long nodes gain nothing by covering more time.
+    double total = options_.lambda_s * c.semantic + options_.lambda_r * c.rhythm * length / fps_;
+    const int end = start + length;
+    if (end > speech_frames_)
+      total += kOverrunCost * static_cast<double>(end - speech_frames_) / static_cast<double>(length);
+    return total;
+  }
+  double edge_cost(int from, int to) const {
+    for (const MotionEdge& e : db_.out_edges(from))
+      if (e.to == to) return static_cast<double>(e.cost) / sigma_;
+    fail("retrieval: internal error: no edge {} -> {}", from, to);
+  }
+
+  const MotionDatabase& db_;
+  const RetrievalOptions& options_;
+  double fps_ = 30.0, duration_ = 0.0, sigma_ = 1.0;
+  int node_count_ = 0, speech_frames_ = 0, max_length_ = 0;
+  std::vector<std::vector<int>> lengths_;  // per node: slot lengths in frames
+  std::vector<double> envelope_, envelope_cum_;
+  double silence_level_ = 0.0;
+  bool any_sound_ = false;
+  std::vector<std::array<double, kBins>> node_bins_;  // centred, unit norm (or zero: flat)
+  std::vector<double> idle_cost_;
+  std::vector<Cue> cues_;  // sorted by time
+  // Envelope bins of the slot [stamp_start_, + L) per length L (shared by all nodes).
+  std::vector<int> envelope_stamp_;
+  std::vector<std::array<double, kBins>> envelope_bins_;
+  std::vector<double> envelope_norm_, envelope_mean_;
+};
+
+void Search::prepare_lengths() {
+  lengths_.resize(u(node_count_));
+  const int steps = options_.warp_steps;
+  for (int n = 0; n < node_count_; ++n) {
+    const int frames = db_.nodes[u(n)].frame_count();
+    if (frames <= 0) fail("retrieval: database node {} has no frames", n);
+    std::vector<int>& lengths = lengths_[u(n)];
+    for (int i = 0; i < steps; ++i) {
+      const double warp = steps == 1 ? 1.0
+                                     : options_.min_warp *
+                                           std::pow(options_.max_warp / options_.min_warp,
+                                                    static_cast<double>(i) / (steps - 1));
+      int length = static_cast<int>(std::lround(frames * warp));
+      // Rounding must not leave the bounds (short nodes).
+      while (length > 1 && static_cast<double>(length) / frames > options_.max_warp + 1e-9) --length;
+      while (static_cast<double>(length) / frames < options_.min_warp - 1e-9) ++length;
+      lengths.push_back(std::max(1, length));
+    }
+    std::sort(lengths.begin(), lengths.end());
+    lengths.erase(std::unique(lengths.begin(), lengths.end()), lengths.end());
+    max_length_ = std::max(max_length_, lengths.back());
+  }
+}
+
+void Search::prepare_envelope(const std::vector<float>& envelope) {
+  if (!envelope.empty()) {
+    const int difference = static_cast<int>(envelope.size()) - speech_frames_;
+    if (std::abs(difference) > kEnvelopeLengthSlackFrames)
+      fail("retrieval: onset envelope has {} frames, the speech {} ({:.3f} s at {} fps)",
+           envelope.size(), speech_frames_, duration_, fps_);
+  }
+  envelope_.assign(u(speech_frames_ + max_length_), 0.0);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < envelope.size(); ++i) {
+    const float v = envelope[i];
+    if (!std::isfinite(v) || v < 0.0f)
+      fail("retrieval: onset envelope value {} at frame {} is negative or not finite", v, i);
+    if (i < u(speech_frames_)) {
+      envelope_[i] = v;
+      sum += v;
+    }
+  }
+  envelope_cum_ = prefix_sums(envelope_);
+  const double mean = sum / speech_frames_;
+  any_sound_ = mean > 0.0;
+  silence_level_ = kSilenceFraction * mean;
+  envelope_stamp_.assign(u(max_length_ + 1), -1);
+  envelope_bins_.resize(u(max_length_ + 1));
+  envelope_norm_.assign(u(max_length_ + 1), 0.0);
+  envelope_mean_.assign(u(max_length_ + 1), 0.0);
+}
+
+void Search::prepare_nodes() {
+  node_bins_.resize(u(node_count_));
+  idle_cost_.resize(u(node_count_));
+  float strongest = 0.0f;
+  for (const MotionNode& node : db_.nodes) strongest = std::max(strongest, node.mean_strength);
+  for (int n = 0; n < node_count_; ++n) {
+    const auto curve = db_.node_strength(n);
+    const std::vector<double> values(curve.begin(), curve.end());
+    std::array<double, kBins>& bins = node_bins_[u(n)];
+    bin_means(prefix_sums(values), values, 0.0, static_cast<double>(values.size()), bins);
+    double mean = 0.0;
+    const double norm = centre(bins, mean);
+    for (double& b : bins) b = norm > kFlatCurveNorm ? b / norm : 0.0;
+    idle_cost_[u(n)] =
+        strongest > 0.0f ? static_cast<double>(db_.nodes[u(n)].mean_strength / strongest) : 0.0;
+  }
+}
+
+void Search::prepare_cues(const std::vector<SemanticCue>& cues) {
+  std::array<bool, text::kSemanticKindCount> present{};
+  for (const MotionNode& node : db_.nodes)
+    if (node.kind && *node.kind != text::SemanticKind::clip) present[u(static_cast<int>(*node.kind))] = true;
+  constexpr double kCueSlackSeconds = 1e-6;
+  for (std::size_t i = 0; i < cues.size(); ++i) {
+    const SemanticCue& cue = cues[i];
+    if (!std::isfinite(cue.stroke_time) || cue.stroke_time < -kCueSlackSeconds ||
+        cue.stroke_time > duration_ + kCueSlackSeconds)
+      fail("retrieval: semantic cue {} ({}) has stroke time {} s outside the speech [0, {}] s", i,
+           text::to_string(cue.kind), cue.stroke_time, duration_);
+    Cue c;
+    c.time = std::clamp(cue.stroke_time, 0.0, duration_);
+    c.index = i;
+    if (cue.kind != text::SemanticKind::clip && present[u(static_cast<int>(cue.kind))]) {
+      c.kind = cue.kind;
+    } else {
+      log::warn("retrieval: the motion database has no '{}' gesture; the cue at {:.2f} s gets a "
+                "beat gesture instead", text::to_string(cue.kind), cue.stroke_time);
+    }
+    cues_.push_back(c);
+  }
+  std::stable_sort(cues_.begin(), cues_.end(), [](const Cue& a, const Cue& b) { return a.time < b.time; });
+}
+
+SlotCost Search::slot_cost(int node, int start, int length) {
+  SlotCost cost;
+  const MotionNode& n = db_.nodes[u(node)];
+  const int end = start + length;
+  // Cues whose stroke lies in [start, end) (the last slot also takes a cue at the very end).
+  const double begin_time = start / fps_;
+  const double end_time = end >= speech_frames_ ? std::numeric_limits<double>::infinity() : end / fps_;
+  auto it = std::lower_bound(cues_.begin(), cues_.end(), begin_time,
+                             [](const Cue& c, double t) { return c.time < t; });
+  bool has_cue = false, matched = false;
+  double best_mismatch = std::numeric_limits<double>::infinity();
+  const double stroke_time = begin_time + n.stroke_frame * (static_cast<double>(length) / n.frame_count()) / fps_;
+  for (; it != cues_.end() && it->time < end_time; ++it) {
+    has_cue = true;
+    if (it->kind == n.kind) {
+      const double mismatch = std::abs(stroke_time - it->time);
+      cost.semantic += mismatch / options_.stroke_tolerance_seconds;
+      matched = true;
+      if (mismatch < best_mismatch) {
+        best_mismatch = mismatch;
+        cost.cue = it->index;
+      }
+    } else {
+      cost.semantic += kWrongKindCost;
+    }
+  }
+  if (n.kind && !matched) cost.semantic += kUnrequestedGestureCost;
+  if (has_cue) return cost;
+
+  // Rhythm: the envelope's bins over this slot, shared by every node with this slot length.
+  if (envelope_stamp_[u(length)] != start) {
+    envelope_stamp_[u(length)] = start;
+    std::array<double, kBins>& bins = envelope_bins_[u(length)];
+    bin_means(envelope_cum_, envelope_, start, length, bins);
+    envelope_norm_[u(length)] = centre(bins, envelope_mean_[u(length)]);
+  }
+  if (!any_sound_ || envelope_mean_[u(length)] < silence_level_) {
+    cost.rhythm = idle_cost_[u(node)];
+    return cost;
+  }
+  const double norm = envelope_norm_[u(length)];
+  double correlation = 0.0;
+  if (norm > kFlatCurveNorm) {
+    const std::array<double, kBins>& e = envelope_bins_[u(length)];
+    const std::array<double, kBins>& m = node_bins_[u(node)];
+    double dot = 0.0;
+    for (std::size_t k = 0; k < kBins; ++k) dot += e[k] * m[k];
+    correlation = dot / norm;
+  }
+  cost.rhythm = (1.0 - correlation) / 2.0;
+  return cost;
+}
+
+RetrievalPlan Search::run() {
+  const int N = node_count_, T = speech_frames_;
+  const int last_end = T - 1 + max_length_;
+  const auto at = [N](int frame, int node) { return u(frame) * u(N) + u(node); };
+  std::vector<float> best(u(last_end + 1) * u(N), kInfinity);
+  std::vector<int> best_length(best.size(), 0);
+  std::vector<float> enter(u(N), kInfinity);
+  std::vector<int> enter_from(u(T) * u(N), -1);
+  const bool noisy = options_.temperature > 0.0;
+  const auto& table = gumbel_table();
+  const std::uint64_t seed_hash = splitmix64(options_.seed);
+
+  for (int s = 0; s < T; ++s) {
+    bool any = false;
+    if (s == 0) {
+      std::fill(enter.begin(), enter.end(), 0.0f);
+      any = true;
+    } else {
+      std::fill(enter.begin(), enter.end(), kInfinity);
+      for (int p = 0; p < N; ++p) {
+        const float here = best[at(s, p)];
+        if (here == kInfinity) continue;
+        for (const MotionEdge& e : db_.out_edges(p)) {
+          const auto c = static_cast<float>(here + options_.lambda_t * e.cost / sigma_);
+          if (c < enter[u(e.to)]) {
+            enter[u(e.to)] = c;
+            enter_from[at(s, e.to)] = p;
+            any = true;
+          }
+        }
+      }
+    }
+    if (!any) continue;
+    for (int n = 0; n < N; ++n) {
+      if (enter[u(n)] == kInfinity) continue;
+      for (const int length : lengths_[u(n)]) {
+        double c = enter[u(n)] + weighted(slot_cost(n, s, length), s, length);
+        if (noisy) c -= options_.temperature * gumbel(table, seed_hash, n, s, length);
+        const std::size_t slot = at(s + length, n);
+        if (static_cast<float>(c) < best[slot]) {
+          best[slot] = static_cast<float>(c);
+          best_length[slot] = length;
+        }
+      }
+    }
+  }
+
+  int end = -1, node = -1;
+  float lowest = kInfinity;
+  for (int e = T; e <= last_end; ++e)
+    for (int n = 0; n < N; ++n)
+      if (best[at(e, n)] < lowest) {
+        lowest = best[at(e, n)];
+        end = e;
+        node = n;
+      }
+  if (node < 0) fail("retrieval: no path through the motion graph covers {:.3f} s", duration_);
+
+  struct Step {
+    int node, start, length, from;
+  };
+  std::vector<Step> steps;
+  while (true) {
+    const int length = best_length[at(end, node)];
+    const int start = end - length;
+    const int from = start > 0 ? enter_from[at(start, node)] : -1;
+    steps.push_back({node, start, length, from});
+    if (start == 0) break;
+    end = start;
+    node = from;
+  }
+  std::reverse(steps.begin(), steps.end());
+
+  RetrievalPlan plan;
+  plan.duration_seconds = duration_;
+  for (const Cue& c : cues_)
+    if (!c.kind) plan.fallback_cues.push_back(c.index);
+  std::sort(plan.fallback_cues.begin(), plan.fallback_cues.end());
+  for (const Step& step : steps) {
+    const int frames = db_.nodes[u(step.node)].frame_count();
+    PlannedNode p;
+    p.node = step.node;
+    p.start_seconds = step.start / fps_;
+    const int slot_end = step.start + step.length;
+    p.end_seconds = slot_end >= T ? duration_ : slot_end / fps_;
+    p.warp = static_cast<double>(step.length) / frames;
+    p.node_frames = slot_end <= T ? frames
+                                  : std::clamp(static_cast<int>(std::lround(
+                                                   frames * static_cast<double>(T - step.start) / step.length)),
+                                               1, frames);
+    // Recompute the (noise-free) costs of the chosen slot.
+    std::fill(envelope_stamp_.begin(), envelope_stamp_.end(), -1);
+    const SlotCost cost = slot_cost(step.node, step.start, step.length);
+    p.semantic_cost = cost.semantic;
+    p.rhythm_cost = cost.rhythm;
+    p.cue = cost.cue;
+    p.transition_cost = step.from >= 0 ? edge_cost(step.from, step.node) : 0.0;
+    plan.total_cost += options_.lambda_t * p.transition_cost + weighted(cost, step.start, step.length);
+    plan.nodes.push_back(p);
+  }
+  return plan;
+}
+
+}  // namespace
+
+RetrievalPlan retrieve_motion(const MotionDatabase& db, const RetrievalInput& input,
+                              const RetrievalOptions& options) {
+  if (db.nodes.empty()) fail("retrieval: the motion database has no nodes");
+  if (!std::isfinite(input.duration_seconds) || input.duration_seconds <= 0.0)
+    fail("retrieval: speech duration {} s is not positive", input.duration_seconds);
+  if (!(db.frame_rate > 0.0) || !std::isfinite(db.frame_rate))
+    fail("retrieval: the motion database's frame rate {} is not positive", db.frame_rate);
+  if (db.edge_offsets.size() != db.nodes.size() + 1)
+    fail("retrieval: the motion database's graph has {} edge offsets for {} nodes",
+         db.edge_offsets.size(), db.nodes.size());
+  check_options(options);
+  Search search(db, input, options);
+  return search.run();
+}
+
+}  // namespace orate::body

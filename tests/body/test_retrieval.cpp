@@ -1,0 +1,257 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "body_test_support.hpp"
+#include "orate/body/build.hpp"
+#include "orate/body/retrieval.hpp"
+#include "orate/core/error.hpp"
+#include "test_data.hpp"
+
+namespace orate::body {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+constexpr double kTimeTolerance = 1e-9;         // slot boundaries are exact frame times
+constexpr double kWarpTolerance = 1e-9;
+constexpr double kSemanticStrokeTolerance = 0.3;  // seconds (issue 4: semantic coverage)
+
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// Onset envelope of speech with `rate` syllable pulses a second, at the database frame rate.
+std::vector<float> pulse_envelope(double seconds, double fps, double rate) {
+  const auto frames = static_cast<int>(std::lround(seconds * fps));
+  std::vector<float> envelope(static_cast<std::size_t>(frames));
+  for (int f = 0; f < frames; ++f) {
+    const double phase = std::fmod(f / fps * rate, 1.0);
+    envelope[static_cast<std::size_t>(f)] = static_cast<float>(std::exp(-phase * 8.0));
+  }
+  return envelope;
+}
+
+bool has_edge(const MotionDatabase& db, int from, int to) {
+  for (const MotionEdge& e : db.out_edges(from))
+    if (e.to == to) return true;
+  return false;
+}
+
+// The plan covers [0, duration] contiguously, follows graph edges and keeps the warp bounds.
+void expect_valid(const MotionDatabase& db, const RetrievalPlan& plan, double duration,
+                  const RetrievalOptions& options = {}) {
+  ASSERT_FALSE(plan.nodes.empty());
+  EXPECT_NEAR(plan.nodes.front().start_seconds, 0.0, kTimeTolerance);
+  EXPECT_NEAR(plan.nodes.back().end_seconds, duration, kTimeTolerance);
+  EXPECT_DOUBLE_EQ(plan.duration_seconds, duration);
+  EXPECT_TRUE(std::isfinite(plan.total_cost));
+  for (std::size_t i = 0; i < plan.nodes.size(); ++i) {
+    const PlannedNode& p = plan.nodes[i];
+    ASSERT_GE(p.node, 0);
+    ASSERT_LT(p.node, static_cast<int>(db.nodes.size()));
+    EXPECT_LT(p.start_seconds, p.end_seconds);
+    EXPECT_GE(p.warp, options.min_warp - kWarpTolerance);
+    EXPECT_LE(p.warp, options.max_warp + kWarpTolerance);
+    EXPECT_GE(p.node_frames, 1);
+    EXPECT_LE(p.node_frames, db.nodes[static_cast<std::size_t>(p.node)].frame_count());
+    EXPECT_GE(p.rhythm_cost, 0.0);
+    EXPECT_GE(p.semantic_cost, 0.0);
+    if (i + 1 < plan.nodes.size()) {
+      EXPECT_EQ(p.node_frames, db.nodes[static_cast<std::size_t>(p.node)].frame_count());
+      EXPECT_NEAR(p.end_seconds, plan.nodes[i + 1].start_seconds, kTimeTolerance);
+      EXPECT_TRUE(has_edge(db, p.node, plan.nodes[i + 1].node))
+          << "no edge " << p.node << " -> " << plan.nodes[i + 1].node;
+    }
+  }
+}
+
+double stroke_seconds(const MotionDatabase& db, const PlannedNode& p) {
+  const MotionNode& node = db.nodes[static_cast<std::size_t>(p.node)];
+  return p.start_seconds + node.stroke_frame * p.warp / db.frame_rate;
+}
+
+class Retrieval : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(orate::test::temp_dir("body_retrieval"));
+    test::write_tiny_database(*dir_ / "takes");
+    db_ = new MotionDatabase(build_motion_database(*dir_ / "takes"));
+  }
+  static void TearDownTestSuite() {
+    delete db_;
+    delete dir_;
+  }
+  static RetrievalInput speech(double seconds) {
+    RetrievalInput input;
+    input.duration_seconds = seconds;
+    input.onset_envelope = pulse_envelope(seconds, db_->frame_rate, 2.5);
+    return input;
+  }
+  static fs::path* dir_;
+  static MotionDatabase* db_;
+};
+fs::path* Retrieval::dir_ = nullptr;
+MotionDatabase* Retrieval::db_ = nullptr;
+
+TEST_F(Retrieval, PlanCoversTheSpeechAlongGraphEdges) {
+  for (const double seconds : {10.0, 23.47}) {
+    const RetrievalPlan plan = retrieve_motion(*db_, speech(seconds));
+    expect_valid(*db_, plan, seconds);
+    EXPECT_GT(plan.nodes.size(), 3u);
+    EXPECT_TRUE(plan.fallback_cues.empty());
+    for (const PlannedNode& p : plan.nodes) EXPECT_FALSE(p.cue.has_value());
+  }
+}
+
+TEST_F(Retrieval, WithoutCuesNoSemanticGestureIsPlayed) {
+  const RetrievalPlan plan = retrieve_motion(*db_, speech(15.0));
+  for (const PlannedNode& p : plan.nodes)
+    EXPECT_FALSE(db_->nodes[static_cast<std::size_t>(p.node)].kind.has_value()) << p.start_seconds;
+}
+
+TEST_F(Retrieval, SemanticCueGetsItsKindWithTheStrokeOnTime) {
+  for (const double cue_time : {1.0, 4.2, 8.7}) {
+    RetrievalInput input = speech(10.0);
+    input.cues = {{text::SemanticKind::thanks, cue_time, 3, 2}};
+    const RetrievalPlan plan = retrieve_motion(*db_, input);
+    expect_valid(*db_, plan, 10.0);
+    int performed = 0;
+    for (const PlannedNode& p : plan.nodes) {
+      const auto& kind = db_->nodes[static_cast<std::size_t>(p.node)].kind;
+      if (!kind) continue;
+      ++performed;
+      EXPECT_EQ(*kind, text::SemanticKind::thanks);
+      ASSERT_TRUE(p.cue.has_value());
+      EXPECT_EQ(*p.cue, 0u);
+      EXPECT_NEAR(stroke_seconds(*db_, p), cue_time, kSemanticStrokeTolerance) << "cue " << cue_time;
+      EXPECT_LT(p.semantic_cost, 1.0);  // within one stroke tolerance
+    }
+    EXPECT_EQ(performed, 1) << "cue at " << cue_time;
+  }
+}
+
+TEST_F(Retrieval, MissingKindFallsBackToABeatGesture) {
+  RetrievalInput input = speech(8.0);
+  input.cues = {{text::SemanticKind::stop, 3.0, 0, 1}, {text::SemanticKind::thanks, 6.0, 4, 1}};
+  RetrievalPlan plan;
+  ASSERT_NO_THROW(plan = retrieve_motion(*db_, input));
+  expect_valid(*db_, plan, 8.0);
+  EXPECT_EQ(plan.fallback_cues, (std::vector<std::size_t>{0}));
+  bool stop_cue_served = false, thanks_served = false;
+  for (const PlannedNode& p : plan.nodes) {
+    const auto& kind = db_->nodes[static_cast<std::size_t>(p.node)].kind;
+    if (p.start_seconds <= 3.0 && 3.0 < p.end_seconds) {
+      EXPECT_FALSE(kind.has_value());  // a beat node carries the stop cue
+      stop_cue_served = p.cue == std::optional<std::size_t>(0);
+    }
+    if (kind) thanks_served = p.cue == std::optional<std::size_t>(1);
+  }
+  EXPECT_TRUE(stop_cue_served);
+  EXPECT_TRUE(thanks_served);
+}
+
+TEST_F(Retrieval, SameSeedSamePlanOtherSeedAnotherValidPlan) {
+  const RetrievalInput input = speech(20.0);
+  const auto signature = [](const RetrievalPlan& plan) {
+    std::vector<std::pair<int, double>> s;
+    for (const PlannedNode& p : plan.nodes) s.emplace_back(p.node, p.start_seconds);
+    return s;
+  };
+  RetrievalOptions options;
+  options.seed = 1;
+  const RetrievalPlan first = retrieve_motion(*db_, input, options);
+  const RetrievalPlan again = retrieve_motion(*db_, input, options);
+  EXPECT_EQ(signature(first), signature(again));
+  EXPECT_EQ(first.total_cost, again.total_cost);
+  options.seed = 2;
+  const RetrievalPlan other = retrieve_motion(*db_, input, options);
+  expect_valid(*db_, other, 20.0, options);
+  EXPECT_NE(signature(first), signature(other));
+  // Temperature 0: the optimum, whatever the seed; it costs no more than a noisy plan.
+  options.temperature = 0.0;
+  const RetrievalPlan optimum = retrieve_motion(*db_, input, options);
+  options.seed = 99;
+  EXPECT_EQ(signature(optimum), signature(retrieve_motion(*db_, input, options)));
+  constexpr double kFloatSumSlack = 1e-3;  // the search accumulates in float
+  EXPECT_LE(optimum.total_cost, first.total_cost + kFloatSumSlack);
+}
+
+TEST_F(Retrieval, SpeechShorterThanAnyNodeGetsOneTrimmedNode) {
+  const double seconds = 0.2;  // the shortest node is 0.5 s, 0.4 s at the fastest warp
+  const RetrievalPlan plan = retrieve_motion(*db_, speech(seconds));
+  expect_valid(*db_, plan, seconds);
+  ASSERT_EQ(plan.nodes.size(), 1u);
+  const PlannedNode& p = plan.nodes.front();
+  EXPECT_LT(p.node_frames, db_->nodes[static_cast<std::size_t>(p.node)].frame_count());
+  EXPECT_NEAR(p.node_frames / db_->frame_rate * p.warp, seconds, 1.0 / db_->frame_rate);
+  // Even a single frame of speech.
+  expect_valid(*db_, retrieve_motion(*db_, {0.01, {}, {}}), 0.01);
+}
+
+TEST_F(Retrieval, SilenceGetsCalmMotion) {
+  RetrievalInput input = speech(12.0);
+  std::fill(input.onset_envelope.begin() + 120, input.onset_envelope.begin() + 240, 0.0f);
+  const RetrievalPlan plan = retrieve_motion(*db_, input);
+  expect_valid(*db_, plan, 12.0);
+  float strongest = 0.0f;
+  for (const MotionNode& node : db_->nodes) strongest = std::max(strongest, node.mean_strength);
+  constexpr double kIdleCostTolerance = 1e-6;
+  int silent_slots = 0;
+  for (const PlannedNode& p : plan.nodes)
+    if (p.start_seconds >= 4.0 && p.end_seconds <= 8.0) {
+      ++silent_slots;  // rhythm cost of a silent slot: mean strength over the strongest node's
+      EXPECT_NEAR(p.rhythm_cost,
+                  db_->nodes[static_cast<std::size_t>(p.node)].mean_strength / strongest,
+                  kIdleCostTolerance);
+    }
+  EXPECT_GE(silent_slots, 1);
+}
+
+TEST_F(Retrieval, BadInputsAreClearErrors) {
+  EXPECT_THAT(error_of([] { retrieve_motion(MotionDatabase{}, {5.0, {}, {}}); }),
+              HasSubstr("the motion database has no nodes"));
+  EXPECT_THAT(error_of([] { retrieve_motion(*db_, {0.0, {}, {}}); }),
+              HasSubstr("speech duration 0 s is not positive"));
+  EXPECT_THAT(error_of([] { retrieve_motion(*db_, {-1.0, {}, {}}); }), HasSubstr("not positive"));
+  EXPECT_THAT(error_of([] {
+                RetrievalInput input = speech(5.0);
+                input.onset_envelope.resize(100);
+                retrieve_motion(*db_, input);
+              }),
+              HasSubstr("onset envelope has 100 frames, the speech 150"));
+  EXPECT_THAT(error_of([] {
+                RetrievalInput input = speech(5.0);
+                input.onset_envelope[3] = -1.0f;
+                retrieve_motion(*db_, input);
+              }),
+              HasSubstr("at frame 3 is negative or not finite"));
+  EXPECT_THAT(error_of([] {
+                RetrievalInput input = speech(5.0);
+                input.cues = {{text::SemanticKind::thanks, 6.0, 0, 1}};
+                retrieve_motion(*db_, input);
+              }),
+              HasSubstr("cue 0 (thanks) has stroke time 6 s outside the speech"));
+  EXPECT_THAT(error_of([] {
+                RetrievalOptions options;
+                options.max_warp = 3.0;
+                retrieve_motion(*db_, speech(5.0), options);
+              }),
+              HasSubstr("option max_warp = 3 is outside [1, 2]"));
+  // An envelope one frame off (rounding) is accepted.
+  RetrievalInput input = speech(5.0);
+  input.onset_envelope.push_back(0.5f);
+  expect_valid(*db_, retrieve_motion(*db_, input), 5.0);
+}
+
+}  // namespace
+}  // namespace orate::body
