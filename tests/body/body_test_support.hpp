@@ -9,6 +9,7 @@
 #include <string>
 
 #include "../motion/motion_test_support.hpp"
+#include "orate/body/build.hpp"
 #include "orate/motion/bvh.hpp"
 
 namespace orate::body::test {
@@ -58,6 +59,12 @@ inline void write_tiny_database(const std::filesystem::path& dir) {
   write_text(dir / "sub" / "take_c.json",
              R"({"format": "orate-motion-annotation", "version": 1, "style": ["calm"],
                  "segments": [{"kind": "thanks", "start": 1.0, "end": 2.5}]})");
+}
+
+// The tiny database: its takes written under dir/takes, then built with the default options.
+inline MotionDatabase build_tiny_database(const std::filesystem::path& dir) {
+  write_tiny_database(dir / "takes");
+  return build_motion_database(dir / "takes");
 }
 
 }  // namespace orate::body::test

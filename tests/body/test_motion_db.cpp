@@ -62,8 +62,7 @@ class TinyDatabase : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(orate::test::temp_dir("body_tiny_db"));
-    test::write_tiny_database(*dir_ / "takes");
-    db_ = new MotionDatabase(build_motion_database(*dir_ / "takes"));
+    db_ = new MotionDatabase(test::build_tiny_database(*dir_));
   }
   static void TearDownTestSuite() {
     delete db_;

@@ -83,24 +83,17 @@ double stroke_seconds(const MotionDatabase& db, const PlannedNode& p) {
 class Retrieval : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(orate::test::temp_dir("body_retrieval"));
-    test::write_tiny_database(*dir_ / "takes");
-    db_ = new MotionDatabase(build_motion_database(*dir_ / "takes"));
+    db_ = new MotionDatabase(test::build_tiny_database(orate::test::temp_dir("body_retrieval")));
   }
-  static void TearDownTestSuite() {
-    delete db_;
-    delete dir_;
-  }
+  static void TearDownTestSuite() { delete db_; }
   static RetrievalInput speech(double seconds) {
     RetrievalInput input;
     input.duration_seconds = seconds;
     input.onset_envelope = pulse_envelope(seconds, db_->frame_rate, 2.5);
     return input;
   }
-  static fs::path* dir_;
   static MotionDatabase* db_;
 };
-fs::path* Retrieval::dir_ = nullptr;
 MotionDatabase* Retrieval::db_ = nullptr;
 
 TEST_F(Retrieval, PlanCoversTheSpeechAlongGraphEdges) {
