@@ -13,6 +13,7 @@
 
 #include "orate/body/build.hpp"
 #include "orate/body/retrieval.hpp"
+#include "orate/body/synthesis.hpp"
 
 namespace fs = std::filesystem;
 
@@ -155,5 +156,34 @@ static void BM_Retrieve60sZeggsBandai(benchmark::State& state) {
   run_retrieval(state, db);
 }
 BENCHMARK(BM_Retrieve60sZeggsBandai)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+
+// Retrieval + synthesis (time warp, root-aligned blends, foot locking) of 60 s of speech on the
+// ZEGGS + Bandai database at its 30 fps (goal: under 200 ms together).
+static void BM_RetrieveAndSynthesize60sZeggsBandai(benchmark::State& state) {
+  const fs::path data = ORATE_DATA_DIR "/mocap";
+  if (!fs::exists(data / "zeggs") || !fs::exists(data / "bandai")) {
+    state.SkipWithError("shared mocap not available");
+    return;
+  }
+  orate::body::BuildOptions build;
+  build.annotations = ORATE_SOURCE_DIR "/tests/data/motion-db/bandai.annotations.json";
+  build.skeleton_source = "zeggs/067_Speech_2_x_1_0.bvh";
+  static const orate::body::MotionDatabase db = orate::body::build_motion_database(data, build);
+  const auto input = speech_60s(db);
+  orate::body::RetrievalOptions options;
+  int frames = 0;
+  for (auto _ : state) {
+    ++options.seed;
+    const auto plan = orate::body::retrieve_motion(db, input, options);
+    const auto clip = orate::body::synthesize_motion(db, plan);
+    frames = clip.frame_count();
+    benchmark::DoNotOptimize(clip.frames.data());
+  }
+  state.counters["frames"] = frames;
+  state.counters["joints"] = db.skeleton.size();
+}
+BENCHMARK(BM_RetrieveAndSynthesize60sZeggsBandai)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 BENCHMARK_MAIN();

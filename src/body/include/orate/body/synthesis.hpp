@@ -1,0 +1,60 @@
+// Synthesis: a retrieval plan played as one clip on the database skeleton (issue 4, item 6).
+//
+//   using namespace orate::body;
+//   MotionDatabase db = load_motion_database("gestures.omdb");
+//   RetrievalPlan plan = retrieve_motion(db, input);
+//   SynthesisOptions options;
+//   options.frame_rate = 60.0;         // default (0): the database's frame rate
+//   options.blend_seconds = 0.2;       // the join's blend window
+//   orate::motion::Clip clip = synthesize_motion(db, plan, options);
+//   orate::motion::write_bvh("speech.bvh", clip);
+//
+// Method (docs/motion-db.md, "Synthesis"):
+// - Time warp: output frame f of slot [start, end) plays the node at node time
+//   (f / frame_rate - start) / warp (poses interpolated between the node's frames).
+// - Root alignment: each node after the first is moved on the ground plane and turned about the up
+//   axis (its roots' translation and rotation) so that its first frame's heading frame (hips on the
+//   ground, facing) coincides with the previous output frame's.
+// - Blend: at a join the difference between the previous node's motion extrapolated one frame
+//   (its last per-frame step repeated) and the next node's first frame (per joint: local rotation
+//   and translation) is added to the next node and decays to zero over blend_seconds with a
+//   smoothstep, so poses and the root stay continuous and the join frame continues the previous
+//   node's velocity (an inertialization-style offset blend).
+// - Foot locking: a foot is in contact when it is within contact_height (leg lengths) of the lowest
+//   foot height of the output and moves slower than contact_speed (leg lengths per second); while
+//   any foot is in contact the root's horizontal drift is cancelled so that the contact foot (the
+//   mean of both when both touch) stays put on the ground plane.
+#pragma once
+
+#include "orate/body/motion_database.hpp"
+#include "orate/body/retrieval.hpp"
+#include "orate/motion/skeleton.hpp"
+
+namespace orate::body {
+
+struct SynthesisOptions {
+  // Output frame rate; 0 means the database's. Otherwise (0, 1000]. Default 0.
+  double frame_rate = 0.0;
+  // Blend window at each join, seconds; [0, 2] (0: root alignment only, no pose blend).
+  // Default 0.2.
+  double blend_seconds = 0.2;
+  // Foot locking on or off. Default on.
+  bool foot_locking = true;
+  // Contact: foot height above the output's lowest foot height, in leg lengths; [0, 1].
+  // Default 0.05.
+  double contact_height = 0.05;
+  // Contact: foot speed (world, horizontal and vertical), leg lengths per second; [0, 10].
+  // Default 0.3.
+  double contact_speed = 0.3;
+};
+
+// The plan as a clip on db.skeleton at options.frame_rate (or db.frame_rate) with
+// round(plan.duration_seconds * frame_rate) frames (at least 1). Throws orate::Error on an empty
+// plan, a database without frames, a planned node outside the database, a non-positive or
+// non-finite warp or slot, a plan duration that is not positive, or an option out of range.
+// Root alignment and foot locking use the database's bone map (hips, upper legs, feet: every
+// built database maps them); an unmapped one is an orate::Error.
+motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& plan,
+                               const SynthesisOptions& options = {});
+
+}  // namespace orate::body
