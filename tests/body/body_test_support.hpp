@@ -7,9 +7,11 @@
 #include <fstream>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "../motion/motion_test_support.hpp"
 #include "orate/body/build.hpp"
+#include "orate/core/error.hpp"
 #include "orate/motion/bvh.hpp"
 
 namespace orate::body::test {
@@ -59,6 +61,28 @@ inline void write_tiny_database(const std::filesystem::path& dir) {
   write_text(dir / "sub" / "take_c.json",
              R"({"format": "orate-motion-annotation", "version": 1, "style": ["calm"],
                  "segments": [{"kind": "thanks", "start": 1.0, "end": 2.5}]})");
+}
+
+// The message of the orate::Error that f throws, or "(no error)".
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// Onset envelope of speech with `rate` syllable pulses a second, at `fps` frames a second.
+inline std::vector<float> pulse_envelope(double seconds, double fps, double rate) {
+  const auto frames = static_cast<int>(std::lround(seconds * fps));
+  std::vector<float> envelope(static_cast<std::size_t>(frames));
+  for (int f = 0; f < frames; ++f) {
+    const double phase = std::fmod(f / fps * rate, 1.0);
+    envelope[static_cast<std::size_t>(f)] = static_cast<float>(std::exp(-phase * 8.0));
+  }
+  return envelope;
 }
 
 // The tiny database: its takes written under dir/takes, then built with the default options.

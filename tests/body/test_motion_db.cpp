@@ -28,16 +28,6 @@ void write_bytes(const fs::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 // Nodes reachable from `from` following edges (or reversed edges).
 std::vector<bool> reachable(const MotionDatabase& db, int from, bool reversed) {
   std::vector<bool> seen(db.nodes.size(), false);
@@ -184,14 +174,14 @@ TEST_F(TinyDatabase, LoaderRefusesOtherVersionsTruncationAndForeignFiles) {
   const std::uint32_t version = 2;
   std::memcpy(other.data() + 8, &version, sizeof(version));
   write_bytes(*dir_ / "v2.omdb", other);
-  EXPECT_EQ(error_of([&] { load_motion_database(*dir_ / "v2.omdb"); }),
+  EXPECT_EQ(test::error_of([&] { load_motion_database(*dir_ / "v2.omdb"); }),
             (*dir_ / "v2.omdb").string() +
                 ": motion database format version 2, this orate reads version 1: rebuild it with "
                 "'orate motion-db build'");
 
   for (std::size_t keep : {std::size_t{4}, std::size_t{20}, bytes.size() / 2, bytes.size() - 1}) {
     write_bytes(*dir_ / "cut.omdb", bytes.substr(0, keep));
-    const std::string message = error_of([&] { load_motion_database(*dir_ / "cut.omdb"); });
+    const std::string message = test::error_of([&] { load_motion_database(*dir_ / "cut.omdb"); });
     EXPECT_THAT(message, HasSubstr((*dir_ / "cut.omdb").string() + ": ")) << keep;
     EXPECT_TRUE(message.find("truncated") != std::string::npos ||
                 message.find("not an orate motion database") != std::string::npos)
@@ -199,12 +189,12 @@ TEST_F(TinyDatabase, LoaderRefusesOtherVersionsTruncationAndForeignFiles) {
   }
 
   write_bytes(*dir_ / "text.omdb", "HIERARCHY\nROOT Hips\n");
-  EXPECT_THAT(error_of([&] { load_motion_database(*dir_ / "text.omdb"); }),
+  EXPECT_THAT(test::error_of([&] { load_motion_database(*dir_ / "text.omdb"); }),
               HasSubstr("not an orate motion database"));
-  EXPECT_THAT(error_of([&] { load_motion_database(*dir_ / "absent.omdb"); }),
+  EXPECT_THAT(test::error_of([&] { load_motion_database(*dir_ / "absent.omdb"); }),
               HasSubstr("absent.omdb"));
   write_bytes(*dir_ / "tail.omdb", bytes + "x");
-  EXPECT_THAT(error_of([&] { load_motion_database(*dir_ / "tail.omdb"); }),
+  EXPECT_THAT(test::error_of([&] { load_motion_database(*dir_ / "tail.omdb"); }),
               HasSubstr("1 unexpected bytes after the last section"));
 }
 
@@ -217,45 +207,45 @@ TEST(MotionDbBuild, BadInputsNameTheFileAndProblem) {
   };
   fs::create_directories(root / "empty");
   test::write_text(root / "empty" / "notes.txt", "no motion here");
-  EXPECT_EQ(error_of([&] { build_motion_database(root / "empty"); }),
+  EXPECT_EQ(test::error_of([&] { build_motion_database(root / "empty"); }),
             (root / "empty").string() + ": no .bvh files in the directory (searched recursively)");
-  EXPECT_EQ(error_of([&] { build_motion_database(root / "missing"); }),
+  EXPECT_EQ(test::error_of([&] { build_motion_database(root / "missing"); }),
             (root / "missing").string() + ": no such directory");
 
   const fs::path unknown = make("unknown_kind");
   test::write_text(unknown / "ok.json",
                    R"({"format": "orate-motion-annotation", "version": 1, "segments": [{"kind": "dance"}]})");
-  EXPECT_THAT(error_of([&] { build_motion_database(unknown); }),
+  EXPECT_THAT(test::error_of([&] { build_motion_database(unknown); }),
               HasSubstr((unknown / "ok.json").string() + ": segment 0: unknown kind 'dance'"));
 
   const fs::path outside = make("outside");
   test::write_text(outside / "ok.json",
                    R"({"format": "orate-motion-annotation", "version": 1,
                        "segments": [{"kind": "yes", "start": 1.0, "end": 7.5}]})");
-  EXPECT_THAT(error_of([&] { build_motion_database(outside); }),
+  EXPECT_THAT(test::error_of([&] { build_motion_database(outside); }),
               HasSubstr((outside / "ok.json").string() +
                         ": segment 0 (yes) ends at 7.500 s, after the take's end (3.000 s)"));
 
   const fs::path malformed = make("malformed");
   const std::string good = motion::format_bvh(test::make_gesture_clip(1.0, 1.0));
   test::write_text(malformed / "z_truncated.bvh", good.substr(0, good.size() * 3 / 4));
-  EXPECT_THAT(error_of([&] { build_motion_database(malformed); }),
+  EXPECT_THAT(test::error_of([&] { build_motion_database(malformed); }),
               HasSubstr((malformed / "z_truncated.bvh").string() + ":"));
 
   const fs::path nan_dir = make("nan");
   std::string with_nan = good;
   with_nan.replace(with_nan.rfind('\n', with_nan.size() - 2) + 1, 1, "nan ");
   test::write_text(nan_dir / "nan.bvh", with_nan);
-  EXPECT_THAT(error_of([&] { build_motion_database(nan_dir); }),
+  EXPECT_THAT(test::error_of([&] { build_motion_database(nan_dir); }),
               HasSubstr((nan_dir / "nan.bvh").string() + ":"));
 
   const fs::path file_not_dir = root / "empty" / "notes.txt";
-  EXPECT_THAT(error_of([&] { build_motion_database(file_not_dir); }), HasSubstr("not a directory"));
+  EXPECT_THAT(test::error_of([&] { build_motion_database(file_not_dir); }), HasSubstr("not a directory"));
 
   BuildOptions chosen;
   chosen.skeleton_source = "nobody.bvh";
   const fs::path plain = make("plain");
-  EXPECT_THAT(error_of([&] { build_motion_database(plain, chosen); }),
+  EXPECT_THAT(test::error_of([&] { build_motion_database(plain, chosen); }),
               HasSubstr("no file 'nobody.bvh' to take the database skeleton from"));
 }
 

@@ -20,27 +20,6 @@ constexpr double kTimeTolerance = 1e-9;         // slot boundaries are exact fra
 constexpr double kWarpTolerance = 1e-9;
 constexpr double kSemanticStrokeTolerance = 0.3;  // seconds (issue 4: semantic coverage)
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
-// Onset envelope of speech with `rate` syllable pulses a second, at the database frame rate.
-std::vector<float> pulse_envelope(double seconds, double fps, double rate) {
-  const auto frames = static_cast<int>(std::lround(seconds * fps));
-  std::vector<float> envelope(static_cast<std::size_t>(frames));
-  for (int f = 0; f < frames; ++f) {
-    const double phase = std::fmod(f / fps * rate, 1.0);
-    envelope[static_cast<std::size_t>(f)] = static_cast<float>(std::exp(-phase * 8.0));
-  }
-  return envelope;
-}
-
 bool has_edge(const MotionDatabase& db, int from, int to) {
   for (const MotionEdge& e : db.out_edges(from))
     if (e.to == to) return true;
@@ -89,7 +68,7 @@ class Retrieval : public ::testing::Test {
   static RetrievalInput speech(double seconds) {
     RetrievalInput input;
     input.duration_seconds = seconds;
-    input.onset_envelope = pulse_envelope(seconds, db_->frame_rate, 2.5);
+    input.onset_envelope = test::pulse_envelope(seconds, db_->frame_rate, 2.5);
     return input;
   }
   static MotionDatabase* db_;
@@ -211,30 +190,30 @@ TEST_F(Retrieval, SilenceGetsCalmMotion) {
 }
 
 TEST_F(Retrieval, BadInputsAreClearErrors) {
-  EXPECT_THAT(error_of([] { retrieve_motion(MotionDatabase{}, {5.0, {}, {}}); }),
+  EXPECT_THAT(test::error_of([] { retrieve_motion(MotionDatabase{}, {5.0, {}, {}}); }),
               HasSubstr("the motion database has no nodes"));
-  EXPECT_THAT(error_of([] { retrieve_motion(*db_, {0.0, {}, {}}); }),
+  EXPECT_THAT(test::error_of([] { retrieve_motion(*db_, {0.0, {}, {}}); }),
               HasSubstr("speech duration 0 s is not positive"));
-  EXPECT_THAT(error_of([] { retrieve_motion(*db_, {-1.0, {}, {}}); }), HasSubstr("not positive"));
-  EXPECT_THAT(error_of([] {
+  EXPECT_THAT(test::error_of([] { retrieve_motion(*db_, {-1.0, {}, {}}); }), HasSubstr("not positive"));
+  EXPECT_THAT(test::error_of([] {
                 RetrievalInput input = speech(5.0);
                 input.onset_envelope.resize(100);
                 retrieve_motion(*db_, input);
               }),
               HasSubstr("onset envelope has 100 frames, the speech 150"));
-  EXPECT_THAT(error_of([] {
+  EXPECT_THAT(test::error_of([] {
                 RetrievalInput input = speech(5.0);
                 input.onset_envelope[3] = -1.0f;
                 retrieve_motion(*db_, input);
               }),
               HasSubstr("at frame 3 is negative or not finite"));
-  EXPECT_THAT(error_of([] {
+  EXPECT_THAT(test::error_of([] {
                 RetrievalInput input = speech(5.0);
                 input.cues = {{text::SemanticKind::thanks, 6.0, 0, 1}};
                 retrieve_motion(*db_, input);
               }),
               HasSubstr("cue 0 (thanks) has stroke time 6 s outside the speech"));
-  EXPECT_THAT(error_of([] {
+  EXPECT_THAT(test::error_of([] {
                 RetrievalOptions options;
                 options.max_warp = 3.0;
                 retrieve_motion(*db_, speech(5.0), options);

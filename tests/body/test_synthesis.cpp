@@ -32,25 +32,6 @@ constexpr double kPercentile = 0.99;
 // fraction of its speed without locking.
 constexpr double kLockedSkatingFraction = 0.1;
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
-std::vector<float> pulse_envelope(double seconds, double fps, double rate) {
-  const auto frames = static_cast<int>(std::lround(seconds * fps));
-  std::vector<float> envelope(static_cast<std::size_t>(frames));
-  for (int f = 0; f < frames; ++f)
-    envelope[static_cast<std::size_t>(f)] =
-        static_cast<float>(std::exp(-std::fmod(f / fps * rate, 1.0) * 8.0));
-  return envelope;
-}
-
 Vec3 root_position(const motion::Pose& pose) { return pose.translations[0]; }
 
 // Largest angle (degrees) between any joint's local rotations in two poses.
@@ -84,7 +65,7 @@ class Synthesis : public ::testing::Test {
   static RetrievalPlan plan(double seconds, std::uint64_t seed = 0) {
     RetrievalInput input;
     input.duration_seconds = seconds;
-    input.onset_envelope = pulse_envelope(seconds, db_->frame_rate, 2.5);
+    input.onset_envelope = test::pulse_envelope(seconds, db_->frame_rate, 2.5);
     RetrievalOptions options;
     options.seed = seed;
     return retrieve_motion(*db_, input, options);
@@ -202,28 +183,28 @@ TEST_F(Synthesis, FootLockingPinsContactFeet) {
 TEST_F(Synthesis, BadInputsAreClearErrors) {
   RetrievalPlan empty;
   empty.duration_seconds = 3.0;
-  EXPECT_THAT(error_of([&] { synthesize_motion(*db_, empty); }), HasSubstr("no nodes"));
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, empty); }), HasSubstr("no nodes"));
 
   RetrievalPlan p = plan(5.0);
   SynthesisOptions bad;
   bad.frame_rate = -1.0;
-  EXPECT_THAT(error_of([&] { synthesize_motion(*db_, p, bad); }), HasSubstr("frame_rate"));
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }), HasSubstr("frame_rate"));
   bad = {};
   bad.blend_seconds = 5.0;
-  EXPECT_THAT(error_of([&] { synthesize_motion(*db_, p, bad); }), HasSubstr("blend_seconds"));
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }), HasSubstr("blend_seconds"));
   bad = {};
   bad.contact_speed = NAN;
-  EXPECT_THAT(error_of([&] { synthesize_motion(*db_, p, bad); }), HasSubstr("contact_speed"));
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }), HasSubstr("contact_speed"));
 
   RetrievalPlan wrong = p;
   wrong.nodes.front().node = static_cast<int>(db_->nodes.size());
-  EXPECT_THAT(error_of([&] { synthesize_motion(*db_, wrong); }), HasSubstr("names node"));
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, wrong); }), HasSubstr("names node"));
   wrong = p;
   wrong.nodes.front().warp = 0.0;
-  EXPECT_THAT(error_of([&] { synthesize_motion(*db_, wrong); }), HasSubstr("warp"));
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, wrong); }), HasSubstr("warp"));
   wrong = p;
   wrong.duration_seconds = 0.0;
-  EXPECT_THAT(error_of([&] { synthesize_motion(*db_, wrong); }), HasSubstr("duration"));
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, wrong); }), HasSubstr("duration"));
 }
 
 }  // namespace
