@@ -69,7 +69,7 @@ void check_outputs(const std::vector<std::string>& outputs, const std::vector<st
       fail("{}: unsupported output format '{}' for {} (supported: {})", output,
            ext.empty() ? "(none)" : ext, command, list);
     }
-    AtomicOutput probe(output);  // validates the folder; removed unused
+    AtomicOutput probe(output);  // checks the folder; writes nothing
   }
 }
 

@@ -276,9 +276,7 @@ Analysis analyze(const AnalyzeRequest& request) {
     analysis.confidence = recognized.alignment.confidence;
     analysis.source = recognized.text.empty() ? SpeechSource::audio_only : SpeechSource::recognized;
     if (analysis.speech.audio.samples.empty()) {
-      analysis.speech.audio = request.audio->sample_rate == audio::kInternalSampleRate
-                                  ? *request.audio
-                                  : audio::resample(*request.audio, audio::kInternalSampleRate);
+      analysis.speech.audio = audio::resample(*request.audio, audio::kInternalSampleRate);
     }
     analysis.speech.language = language;
   }

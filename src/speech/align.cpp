@@ -139,16 +139,16 @@ SpeechTrack carry_through(const Warp& warp, const audio::AudioBuffer& audio) {
 // rendering's phonemes for the word (espeak's letter-to-sound rules, numbers expanded).
 std::vector<detail::WordToAlign> pronunciations(const SpeechTrack& synthetic) {
   std::vector<detail::WordToAlign> words(synthetic.words.size());
+  std::vector<bool> in_dictionary(synthetic.words.size(), false);
   for (std::size_t w = 0; w < synthetic.words.size(); ++w) {
     auto entries = detail::CmuDictionary::instance().lookup(synthetic.words[w].value.text);
-    if (!entries.empty()) {
-      for (const auto& phone : entries.front())
-        words[w].phones.push_back(parse_arpabet(phone).symbol);
-    }
+    if (entries.empty()) continue;
+    in_dictionary[w] = true;
+    for (const auto& phone : entries.front())
+      words[w].phones.push_back(parse_arpabet(phone).symbol);
   }
   for (const auto& p : synthetic.phonemes) {
-    if (p.value.word >= 0 &&
-        detail::CmuDictionary::instance().lookup(synthetic.words[p.value.word].value.text).empty())
+    if (p.value.word >= 0 && !in_dictionary[p.value.word])
       words[p.value.word].phones.push_back(p.value.symbol);
   }
   return words;
@@ -228,9 +228,7 @@ std::string_view to_string(AlignMethod method) {
 Alignment align(const audio::AudioBuffer& input, std::string_view transcript,
                 const AlignOptions& options) {
   text::check_text(transcript, "transcript", kMaxTextBytes);
-  auto audio = input.sample_rate == audio::kInternalSampleRate
-                   ? input
-                   : audio::resample(input, audio::kInternalSampleRate);
+  auto audio = audio::resample(input, audio::kInternalSampleRate);
   check_audio(audio);
   const bool english = options.language.starts_with("en");
   AlignMethod method = options.method;
@@ -271,9 +269,7 @@ Alignment align(const audio::AudioBuffer& input, std::string_view transcript,
 Recognition recognize(const audio::AudioBuffer& input, const RecognizeOptions& options) {
   Recognition result;
   if (!options.language.starts_with("en")) return result;
-  auto audio = input.sample_rate == audio::kInternalSampleRate
-                   ? input
-                   : audio::resample(input, audio::kInternalSampleRate);
+  auto audio = audio::resample(input, audio::kInternalSampleRate);
   check_audio(audio);
   auto words = detail::recognize_words(audio);
   for (const auto& word : words) result.text += (result.text.empty() ? "" : " ") + word;
