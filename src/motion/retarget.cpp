@@ -1,5 +1,6 @@
 #include "orate/motion/retarget.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -121,11 +122,63 @@ struct TPose {
   Mat3 axes;  // left, up, forward
 };
 
+// Elbows and knees are hinges. In the canonical T-pose an elbow flexes forward (palms down) and
+// a knee backward, so the hinge axis is bone direction x flex direction.
+struct Hinge {
+  Bone upper;
+  Bone lower;
+  Bone end;
+  double flex;  // +1: flexes towards forward, -1: towards backward
+};
+constexpr std::array<Hinge, 4> kHinges = {{{left_upper_arm, left_lower_arm, left_hand, 1.0},
+                                           {right_upper_arm, right_lower_arm, right_hand, 1.0},
+                                           {left_upper_leg, left_lower_leg, left_foot, -1.0},
+                                           {right_upper_leg, right_lower_leg, right_foot, -1.0}}};
+
+// Per hinge of kHinges: its axis in the upper bone's local frame, when the clip bends it enough
+// to tell (at least kMinBentFrames frames bent by kMinBendDegrees or more, about a consistent
+// axis).
+using HingeAxes = std::array<std::optional<Vec3>, kHinges.size()>;
+
+HingeAxes measure_hinge_axes(const Clip& clip, const BoneMap& bones) {
+  constexpr double kMinBendDegrees = 20.0;
+  constexpr int kMinBentFrames = 10;
+  constexpr double kMinConsistency = 0.8;  // length of the mean unit axis
+  const double min_sine = std::sin(kMinBendDegrees * std::numbers::pi / 180.0);
+  std::array<Vec3, kHinges.size()> sums;
+  sums.fill(Vec3::Zero());
+  std::array<int, kHinges.size()> counts{};
+  std::vector<Transform> world;
+  for (const Pose& pose : clip.frames) {
+    forward_kinematics(clip.skeleton, pose, world);
+    for (std::size_t k = 0; k < kHinges.size(); ++k) {
+      const int upper = bones.require(kHinges[k].upper);
+      const int lower = bones.require(kHinges[k].lower);
+      const Quat to_local = world[static_cast<std::size_t>(upper)].rotation.conjugate();
+      const Vec3 a = to_local * (position_of(world, lower) - position_of(world, upper));
+      const Vec3 b = to_local * (position_of(world, bones.require(kHinges[k].end)) -
+                                 position_of(world, lower));
+      if (a.norm() < 1e-12 || b.norm() < 1e-12) continue;
+      const Vec3 axis = a.normalized().cross(b.normalized());
+      if (axis.norm() < min_sine) continue;
+      sums[k] += axis.normalized();
+      ++counts[k];
+    }
+  }
+  HingeAxes out;
+  for (std::size_t k = 0; k < kHinges.size(); ++k) {
+    if (counts[k] >= kMinBentFrames && sums[k].norm() >= kMinConsistency * counts[k])
+      out[k] = sums[k].normalized();
+  }
+  return out;
+}
+
 class TPoseBuilder {
  public:
   TPoseBuilder(const Skeleton& skeleton, const BoneMap& bones, const Pose& reference,
-               const Vec3& up)
-      : skeleton_(skeleton), bones_(bones), pose_(reference), up_(up.normalized()) {
+               const Vec3& up, const HingeAxes& hinges = {})
+      : skeleton_(skeleton), bones_(bones), pose_(reference), up_(up.normalized()),
+        hinges_(hinges) {
     check_pose(skeleton, reference, "T-pose reference");
     require_humanoid(bones, "T-pose");
     epsilon_ = 1e-6 * leg_length(skeleton, bones);
@@ -148,7 +201,13 @@ class TPoseBuilder {
     forward_ = forward;
 
     turn_hips();
-    for (Bone bone : all_bones()) aim(bone);
+    for (Bone bone : all_bones()) {
+      aim(bone);
+      for (std::size_t k = 0; k < kHinges.size(); ++k) {
+        // After the limb is straight and before the hand or foot is aimed.
+        if (kHinges[k].lower == bone && hinges_[k]) twist_to_hinge(kHinges[k], *hinges_[k]);
+      }
+    }
     Mat3 axes;
     axes.col(0) = left_;
     axes.col(1) = up_;
@@ -240,10 +299,29 @@ class TPoseBuilder {
     set_world_rotation(*joint, swing * world_[static_cast<std::size_t>(*joint)].rotation);
   }
 
+  // Turns the straightened limb about its own direction so that the hinge (measured in the upper
+  // bone's frame) lies along the canonical axis: the twist the reference pose had is replaced by
+  // the one that makes the limb bend the canonical way.
+  void twist_to_hinge(const Hinge& hinge, const Vec3& local_axis) {
+    const int upper = bones_.require(hinge.upper);
+    const Vec3 limb = position_of(world_, bones_.require(hinge.lower)) - position_of(world_, upper);
+    if (limb.norm() < epsilon_) return;
+    const Vec3 direction = limb.normalized();
+    const Quat& rotation = world_[static_cast<std::size_t>(upper)].rotation;
+    Vec3 axis = rotation * local_axis;
+    axis -= direction * axis.dot(direction);
+    // A hinge along the bone itself cannot be turned onto an axis across it.
+    if (axis.norm() < 0.1) return;
+    const Vec3 wanted = direction.cross(forward_ * hinge.flex);
+    const double angle = std::atan2(direction.dot(axis.cross(wanted)), axis.dot(wanted));
+    set_world_rotation(upper, Quat(Eigen::AngleAxisd(angle, direction)) * rotation);
+  }
+
   const Skeleton& skeleton_;
   const BoneMap& bones_;
   Pose pose_;
   Vec3 up_;
+  HingeAxes hinges_;
   Vec3 left_ = Vec3::UnitX();
   Vec3 forward_ = Vec3::UnitZ();
   double epsilon_ = 1e-9;
@@ -298,18 +376,28 @@ Pose make_t_pose(const Skeleton& skeleton, const BoneMap& bones, const Pose& ref
   return TPoseBuilder(skeleton, bones, reference, up).build().pose;
 }
 
-HumanoidReference prepare_humanoid(const Skeleton& skeleton, const BoneMap& bones,
-                                   const Pose& reference, std::optional<Vec3> up) {
-  require_humanoid(bones, "retarget");
+namespace {
+
+HumanoidReference make_reference(const Skeleton& skeleton, const BoneMap& bones,
+                                 const Pose& reference, const Vec3& up, const HingeAxes& hinges) {
   HumanoidReference out;
   out.skeleton = skeleton;
   out.bones = bones;
-  out.up = up ? up->normalized() : detect_up_axis(skeleton, bones, reference);
-  TPose t_pose = TPoseBuilder(skeleton, bones, reference, out.up).build();
+  out.up = up;
+  TPose t_pose = TPoseBuilder(skeleton, bones, reference, out.up, hinges).build();
   out.t_pose = std::move(t_pose.pose);
   out.body_axes = t_pose.axes;
   out.leg_length = leg_length(skeleton, bones);
   return out;
+}
+
+}  // namespace
+
+HumanoidReference prepare_humanoid(const Skeleton& skeleton, const BoneMap& bones,
+                                   const Pose& reference, std::optional<Vec3> up) {
+  require_humanoid(bones, "retarget");
+  return make_reference(skeleton, bones, reference,
+                        up ? up->normalized() : detect_up_axis(skeleton, bones, reference), {});
 }
 
 HumanoidReference prepare_humanoid(const Clip& clip, const BoneMap& bones,
@@ -321,7 +409,11 @@ HumanoidReference prepare_humanoid(const Clip& clip, const BoneMap& bones,
   const bool use_rest =
       reference == ReferencePose::rest_pose ||
       (reference == ReferencePose::automatic && is_upright(clip.skeleton, bones, rest, up));
-  return prepare_humanoid(clip.skeleton, bones, use_rest ? rest : clip.frames.front(), up);
+  if (use_rest) return make_reference(clip.skeleton, bones, rest, up, {});
+  // A captured frame is no authored T-pose: its limbs' twist (arms hanging turned in, say) is
+  // arbitrary and differs from take to take, so the clip's elbow and knee hinges set it.
+  return make_reference(clip.skeleton, bones, clip.frames.front(), up,
+                        measure_hinge_axes(clip, bones));
 }
 
 Retargeter::Retargeter(HumanoidReference source, HumanoidReference target)

@@ -7,6 +7,6 @@ orate_test(test_motion
 
 # Integration tests on the shared mocap (ZEGGS, Bandai Namco); they skip without the data.
 orate_test(test_motion_data
-  SOURCES test_motion_data.cpp
+  SOURCES test_motion_data.cpp test_retarget_data.cpp
   DEPS orate::motion
   LABELS integration)

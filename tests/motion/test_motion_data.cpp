@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "motion_data_support.hpp"
 #include "motion_test_support.hpp"
 #include "orate/motion/analysis.hpp"
 #include "orate/motion/bvh.hpp"
@@ -21,19 +22,8 @@ constexpr double kLengthTolerance = 1e-5;
 // Arm and leg bones aimed at mapped joints in both T-poses keep their world direction.
 constexpr double kDirectionToleranceDegrees = 1.0;
 
-const char* kZeggs = "mocap/zeggs/067_Speech_2_x_1_0.bvh";
-
-std::vector<std::filesystem::path> bandai_files() {
-  std::vector<std::filesystem::path> files;
-  for (const char* set : {"mocap/bandai/dataset-1", "mocap/bandai/dataset-2"}) {
-    const auto dir = orate::test::data_file(set);
-    if (dir.empty()) continue;
-    for (const auto& entry : std::filesystem::directory_iterator(dir))
-      if (entry.path().extension() == ".bvh") files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
+using test::bandai_files;
+using test::kZeggs;
 
 double hips_height_ratio_error(const Clip& source, const BoneMap& source_bones, const Clip& target,
                                const BoneMap& target_bones, const Retargeter& retargeter) {

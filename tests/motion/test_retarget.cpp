@@ -74,6 +74,71 @@ TEST(Retarget, BandaiLikeToMixamoKeepsBoneDirectionsAndScalesTheRoot) {
   }
 }
 
+// A Bandai-like take whose arms are turned about their own length by `twist_degrees` throughout
+// (as a relaxed actor holds them) while both elbows flex about their anatomical hinge: across the
+// bone and the forward direction in the straight-armed standing pose.
+Clip make_twisted_arm_clip(const test::BandaiLike& bandai, double twist_degrees) {
+  const Skeleton& s = bandai.skeleton;
+  const BoneMap bones = map_bones(s);
+  const auto standing = forward_kinematics(s, bandai.standing_pose);
+  Clip clip;
+  clip.skeleton = s;
+  clip.frame_rate = 30.0;
+  for (int f = 0; f < 60; ++f) {
+    Pose pose = bandai.standing_pose;
+    const double bend = (5.0 + 80.0 * f / 59.0) * std::numbers::pi / 180.0;
+    for (auto [upper, lower] : {std::pair{Bone::left_upper_arm, Bone::left_lower_arm},
+                                {Bone::right_upper_arm, Bone::right_lower_arm}}) {
+      const int u = bones.require(upper);
+      const int l = bones.require(lower);
+      const Vec3 along = (standing[l].position - standing[u].position).normalized();
+      const Vec3 hinge = along.cross(Vec3::UnitZ());
+      const Quat twist(Eigen::AngleAxisd(twist_degrees * std::numbers::pi / 180.0, along));
+      const Quat parent = standing[s.joint(u).parent].rotation;
+      const Quat upper_world = twist * standing[u].rotation;
+      const Quat lower_world = twist * Quat(Eigen::AngleAxisd(bend, hinge)) * standing[l].rotation;
+      pose.rotations[u] = (parent.conjugate() * upper_world).normalized();
+      pose.rotations[l] = (upper_world.conjugate() * lower_world).normalized();
+    }
+    clip.frames.push_back(pose);
+  }
+  return clip;
+}
+
+// The axis an elbow bends about, in the upper arm's frame (a x b for the upper and lower arm
+// directions), on frame f.
+Vec3 elbow_axis(const Clip& clip, const BoneMap& bones, int f, Bone upper, Bone lower, Bone hand) {
+  const auto world = forward_kinematics(clip.skeleton, clip.frames[f]);
+  const auto at = [&](Bone bone) { return world[bones.require(bone)].position; };
+  const Quat to_local = world[bones.require(upper)].rotation.conjugate();
+  return (to_local * (at(lower) - at(upper))).cross(to_local * (at(hand) - at(lower))).normalized();
+}
+
+TEST(Retarget, ElbowsBendAboutTheTargetsHingeWhateverTheTwistOfTheFirstFrame) {
+  // The first frame is the source's reference: its twist must not be taken for the T-pose's.
+  const test::BandaiLike bandai = test::make_bandai_like_skeleton();
+  const Skeleton avatar = test::make_mixamo_skeleton();
+  const BoneMap avatar_bones = map_bones(avatar);
+  for (double twist : {0.0, 70.0, -120.0}) {
+    const Clip source = make_twisted_arm_clip(bandai, twist);
+    const Clip result = retarget(source, map_bones(source.skeleton), avatar, avatar_bones);
+    // Mixamo's T-pose: arms along +-X with an identity frame, forward +Z: the left elbow bends
+    // about -Y, the right about +Y.
+    for (int f = 20; f < result.frame_count(); ++f) {
+      EXPECT_LT(test::angle_degrees(elbow_axis(result, avatar_bones, f, Bone::left_upper_arm,
+                                               Bone::left_lower_arm, Bone::left_hand),
+                                    -Vec3::UnitY()),
+                1e-6)
+          << "twist " << twist << " frame " << f;
+      EXPECT_LT(test::angle_degrees(elbow_axis(result, avatar_bones, f, Bone::right_upper_arm,
+                                               Bone::right_lower_arm, Bone::right_hand),
+                                    Vec3::UnitY()),
+                1e-6)
+          << "twist " << twist << " frame " << f;
+    }
+  }
+}
+
 TEST(Retarget, ZUpCentimetreSourceToYUpMetreTarget) {
   // A Mixamo-like source turned Z-up and scaled to centimetres; the target is Y-up metres.
   const Skeleton avatar = test::make_mixamo_skeleton();

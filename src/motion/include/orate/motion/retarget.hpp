@@ -16,9 +16,10 @@
 // (make_t_pose): upright along its up axis, facing the nearest world axis, trunk and neck
 // vertical, arms and fingers straight out to the sides, legs straight down, feet forward. Only
 // the swing of each bone is changed (the smallest rotation that points it), so twist stays as
-// the reference pose has it. Then, per mapped bone, the source's world rotation relative to its
-// T-pose is applied to the target's T-pose rotation (after turning from the source's world axes
-// to the target's): G_t = B * G_s * Ts^-1 * B^-1 * Tt. Target joints with no mapped source bone
+// the reference pose has it (for a captured reference frame, prepare_humanoid(clip) sets the
+// arms' and legs' twist from their elbow and knee hinges instead). Then, per mapped bone, the
+// source's world rotation relative to its T-pose is applied to the target's T-pose rotation
+// (after turning from the source's world axes to the target's): G_t = B * G_s * Ts^-1 * B^-1 * Tt. Target joints with no mapped source bone
 // keep their T-pose rotation relative to their parent. The hips' world position is the
 // source's, turned by B and scaled by the ratio of leg lengths, so a shorter target keeps its
 // feet on the ground (the floor is the plane through the world origin normal to the up axis).
@@ -64,7 +65,10 @@ enum class ReferencePose {
   first_frame,  // the clip's first frame (for rigs whose rest pose is not a standing pose)
 };
 
-// From a clip: up detected over its frames, reference chosen as `reference` says.
+// From a clip: up detected over its frames, reference chosen as `reference` says. When the
+// reference is the first frame, each limb whose hinge the clip bends enough to measure (elbows,
+// knees) is turned about its length so that it flexes the canonical way (elbows forward, knees
+// backward) rather than keeping the frame's twist, which varies from take to take.
 HumanoidReference prepare_humanoid(const Clip& clip, const BoneMap& bones,
                                    ReferencePose reference = ReferencePose::automatic);
 
