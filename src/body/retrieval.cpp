@@ -294,9 +294,9 @@ SlotCost Search::slot_cost(int node, int start, int length) {
         best_mismatch = mismatch;
         cost.cue = it->index;
       }
-    } else {
-      cost.semantic += kWrongKindCost;
-    }
+    } else if (it->kind) {
+      cost.semantic += kMissedCueCost;  // a gesture asked for and not performed
+    }  // a fallback (beat) cue in a semantic gesture's slot: the gesture carries the beat
   }
   if (n.kind && !matched) cost.semantic += kUnrequestedGestureCost;
   if (has_cue) return cost;

@@ -8,6 +8,7 @@
 #include "orate/core/error.hpp"
 #include "orate/motion/analysis.hpp"
 #include "orate/motion/clip.hpp"
+#include "orate/motion/ik.hpp"
 #include "orate/motion/quaternion.hpp"
 
 namespace orate::body {
@@ -22,6 +23,13 @@ constexpr double kMaxFrameRate = 1000.0;
 constexpr double kMaxBlendSeconds = 2.0;
 constexpr double kMaxContactHeight = 1.0;
 constexpr double kMaxContactSpeed = 10.0;
+constexpr double kMaxContactMinSeconds = 2.0;
+constexpr double kMaxLockBlendSeconds = 1.0;
+// A foot in contact stays in contact until its height or speed exceeds this many times the
+// entry thresholds (hysteresis: no flicker at the threshold).
+constexpr double kContactRelease = 1.5;
+// The floor: the lower of the two feet's 5th-percentile heights (as the skating evaluation).
+constexpr double kFloorQuantile = 0.05;
 // Slot boundaries are frame times up to rounding: a boundary this close to a frame owns it.
 constexpr double kFrameTimeEpsilon = 1e-9;
 
@@ -40,6 +48,14 @@ void check_options(const SynthesisOptions& o) {
   if (!std::isfinite(o.contact_speed) || o.contact_speed < 0.0 || o.contact_speed > kMaxContactSpeed)
     fail("synthesis: contact_speed {} is outside [0, {}] leg lengths per second", o.contact_speed,
          kMaxContactSpeed);
+  if (!std::isfinite(o.contact_min_seconds) || o.contact_min_seconds < 0.0 ||
+      o.contact_min_seconds > kMaxContactMinSeconds)
+    fail("synthesis: contact_min_seconds {} is outside [0, {}]", o.contact_min_seconds,
+         kMaxContactMinSeconds);
+  if (!std::isfinite(o.lock_blend_seconds) || o.lock_blend_seconds < 0.0 ||
+      o.lock_blend_seconds > kMaxLockBlendSeconds)
+    fail("synthesis: lock_blend_seconds {} is outside [0, {}]", o.lock_blend_seconds,
+         kMaxLockBlendSeconds);
 }
 
 void check_plan(const MotionDatabase& db, const RetrievalPlan& plan) {
@@ -81,12 +97,15 @@ Pose extrapolate(const Pose& before, const Pose& last) {
   return next;
 }
 
-// 1 at k = 0, falling smoothly to 0 at k = window.
-double decay(int k, int window) {
-  if (window <= 0 || k >= window) return 0.0;
-  const double x = static_cast<double>(k) / window;
-  return 1.0 - x * x * (3.0 - 2.0 * x);
+// 0 at k = 0, rising smoothly to 1 at k = frames (> 0) and after.
+double ramp(int k, int frames) {
+  if (k >= frames) return 1.0;
+  const double x = static_cast<double>(k) / frames;
+  return x * x * (3.0 - 2.0 * x);
 }
+
+// 1 at k = 0, falling smoothly to 0 at k = window (0 throughout for an empty window).
+double decay(int k, int window) { return window <= 0 ? 0.0 : 1.0 - ramp(k, window); }
 
 struct Offset {
   std::vector<Quat> rotations;
@@ -118,43 +137,146 @@ void add_offset(const Offset& d, double weight, Pose& pose) {
 
 Vec3 horizontal(const Vec3& v, const Vec3& up) { return v - v.dot(up) * up; }
 
+// The q-quantile of values (nearest rank below).
+double quantile(std::vector<double> values, double q) {
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[static_cast<std::size_t>(k)];
+}
+
+// Contact frames of one foot (at least two frames): entered on a frame where the foot and its
+// previous frame lie within `height` of the floor and it moves slower than `speed`, held while it
+// stays within kContactRelease times both; gaps and contacts shorter than `min_frames` are filled
+// and dropped.
+std::vector<char> detect_contacts(const std::vector<Vec3>& position, const Vec3& up, double floor,
+                                  double height, double speed, double fps, int min_frames) {
+  const int count = static_cast<int>(position.size());
+  std::vector<char> contact(u(count), 0);
+  bool in = false;
+  for (int f = 1; f < count; ++f) {
+    const double now = position[u(f)].dot(up) - floor;
+    const double before = position[u(f - 1)].dot(up) - floor;
+    const double v = (position[u(f)] - position[u(f - 1)]).norm() * fps;
+    const double factor = in ? kContactRelease : 1.0;
+    in = std::max(now, before) <= factor * height && v <= factor * speed;
+    contact[u(f)] = in ? 1 : 0;
+  }
+  contact[0] = contact[1];  // a flag judges the step into its frame; the first has none
+  // Runs of equal flags as [begin, end); a short gap between contacts is filled first, then a
+  // short contact is dropped.
+  for (const char flag : {char{0}, char{1}}) {
+    for (int f = 0; f < count;) {
+      int end = f;
+      while (end < count && contact[u(end)] == contact[u(f)]) ++end;
+      const bool inner = f > 0 && end < count;
+      if (contact[u(f)] == flag && end - f < min_frames && (flag == 1 || inner))
+        std::fill(contact.begin() + f, contact.begin() + end, static_cast<char>(1 - flag));
+      f = end;
+    }
+  }
+  return contact;
+}
+
+// Horizontal offset from the foot's own position to its locked position, per frame: in a contact
+// phase the foot is held at its position at the phase start (plus what is left of an earlier
+// release), eased in over `blend` frames; after the phase the offset eases out over `blend`
+// frames.
+std::vector<Vec3> lock_offsets(const std::vector<Vec3>& position, const std::vector<char>& contact,
+                               const Vec3& up, int blend) {
+  const int count = static_cast<int>(position.size());
+  std::vector<Vec3> offset(u(count), Vec3::Zero());
+  Vec3 target = Vec3::Zero(), released = Vec3::Zero();
+  int phase_start = 0, release_start = 0;
+  for (int f = 0; f < count; ++f) {
+    if (!contact[u(f)] && f > 0 && contact[u(f - 1)]) {
+      release_start = f;
+      released = offset[u(f - 1)];
+    }
+    const Vec3 carried = released * decay(f - release_start + 1, blend);
+    if (!contact[u(f)]) {
+      offset[u(f)] = carried;
+      continue;
+    }
+    if (f == 0 || !contact[u(f - 1)]) {
+      phase_start = f;
+      target = position[u(f)] + carried;
+    }
+    const Vec3 locked = horizontal(target - position[u(f)], up);
+    offset[u(f)] = carried + ramp(f - phase_start, blend) * (locked - carried);
+  }
+  return offset;
+}
+
 void lock_feet(const MotionDatabase& db, const SynthesisOptions& options, motion::Clip& clip) {
   const int count = clip.frame_count();
   if (count < 2) return;
   const Vec3 up = db.up.normalized();
-  const int feet[2] = {db.bones.require(motion::Bone::left_foot),
-                       db.bones.require(motion::Bone::right_foot)};
-  std::vector<Vec3> position(u(count) * 2);
+  const motion::TwoBoneChain legs[2] = {
+      {db.bones.require(motion::Bone::left_upper_leg),
+       db.bones.require(motion::Bone::left_lower_leg), db.bones.require(motion::Bone::left_foot)},
+      {db.bones.require(motion::Bone::right_upper_leg),
+       db.bones.require(motion::Bone::right_lower_leg),
+       db.bones.require(motion::Bone::right_foot)}};
+  std::vector<Vec3> position[2];
   std::vector<Transform> world;
-  double floor = INFINITY;
   for (int f = 0; f < count; ++f) {
     motion::forward_kinematics(clip.skeleton, clip.frames[u(f)], world);
-    for (int k = 0; k < 2; ++k) {
-      position[u(f) * 2 + u(k)] = world[u(feet[k])].position;
-      floor = std::min(floor, world[u(feet[k])].position.dot(up));
-    }
+    for (int k = 0; k < 2; ++k) position[k].push_back(world[u(legs[k].end)].position);
   }
-  const double height = options.contact_height * db.leg_length;
-  const double speed = options.contact_speed * db.leg_length;
-  // Positions are measured before the correction: the correction is a horizontal translation of
-  // the whole body, so it moves a foot by exactly the accumulated offset.
-  Vec3 correction = Vec3::Zero();
+  // The floor as the evaluation sees it: robust to a few frames of a foot dipping below it.
+  double floor = INFINITY;
+  for (const std::vector<Vec3>& track : position) {
+    std::vector<double> heights;
+    heights.reserve(track.size());
+    for (const Vec3& p : track) heights.push_back(p.dot(up));
+    floor = std::min(floor, quantile(std::move(heights), kFloorQuantile));
+  }
+  const int min_frames =
+      static_cast<int>(std::lround(options.contact_min_seconds * clip.frame_rate));
+  std::vector<char> contact[2];
+  for (int k = 0; k < 2; ++k)
+    contact[k] =
+        detect_contacts(position[k], up, floor, options.contact_height * db.leg_length,
+                        options.contact_speed * db.leg_length, clip.frame_rate, min_frames);
+
+  // Root: cancel the horizontal drift of the contact feet (their mean when both touch), so IK
+  // has less to reach. A horizontal translation of the whole body moves each foot by exactly the
+  // accumulated correction.
+  std::vector<Vec3> correction(u(count), Vec3::Zero());
   for (int f = 1; f < count; ++f) {
     Vec3 drift = Vec3::Zero();
     int contacts = 0;
     for (int k = 0; k < 2; ++k) {
-      const Vec3& now = position[u(f) * 2 + u(k)];
-      const Vec3& before = position[u(f - 1) * 2 + u(k)];
-      const bool low = now.dot(up) - floor <= height && before.dot(up) - floor <= height;
-      const bool slow = (now - before).norm() * clip.frame_rate <= speed;
-      if (low && slow) {
-        drift += horizontal(now - before, up);
-        ++contacts;
-      }
+      if (!contact[k][u(f)] || !contact[k][u(f - 1)]) continue;
+      drift += horizontal(position[k][u(f)] - position[k][u(f - 1)], up);
+      ++contacts;
     }
-    if (contacts > 0) correction -= drift / contacts;
+    correction[u(f)] =
+        correction[u(f - 1)] - (contacts > 0 ? Vec3(drift / contacts) : Vec3::Zero());
+  }
+  for (int f = 1; f < count; ++f) {
     for (int j = 0; j < clip.skeleton.size(); ++j)
-      if (clip.skeleton.joint(j).parent == -1) clip.frames[u(f)].translations[u(j)] += correction;
+      if (clip.skeleton.joint(j).parent == -1)
+        clip.frames[u(f)].translations[u(j)] += correction[u(f)];
+    for (int k = 0; k < 2; ++k) position[k][u(f)] += correction[u(f)];
+  }
+  if (!options.leg_ik) return;
+
+  // Legs: each foot onto its locked position by two-bone IK, its world orientation kept.
+  const int blend =
+      std::max(1, static_cast<int>(std::lround(options.lock_blend_seconds * clip.frame_rate)));
+  std::vector<Vec3> offset[2];
+  for (int k = 0; k < 2; ++k) offset[k] = lock_offsets(position[k], contact[k], up, blend);
+  for (int f = 0; f < count; ++f) {
+    if (offset[0][u(f)].isZero() && offset[1][u(f)].isZero()) continue;
+    motion::Pose& pose = clip.frames[u(f)];
+    motion::forward_kinematics(clip.skeleton, pose, world);
+    // Knees bend forward where a leg is too straight to say which way it bends.
+    const Vec3 facing = motion::heading_frame(world, db.bones, up).rotation * Vec3::UnitZ();
+    for (int k = 0; k < 2; ++k)
+      if (!offset[k][u(f)].isZero())
+        motion::solve_two_bone_ik(clip.skeleton, world, legs[k],
+                                  position[k][u(f)] + offset[k][u(f)], facing, pose);
   }
 }
 

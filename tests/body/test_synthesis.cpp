@@ -4,19 +4,23 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <vector>
 
 #include "body_test_support.hpp"
 #include "orate/body/retrieval.hpp"
 #include "orate/body/synthesis.hpp"
 #include "orate/core/error.hpp"
+#include "orate/motion/analysis.hpp"
 #include "orate/motion/bone_map.hpp"
+#include "orate/motion/bvh.hpp"
 #include "test_data.hpp"
 
 namespace orate::body {
 namespace {
 
 using ::testing::HasSubstr;
+using motion::Quat;
 using motion::Vec3;
 
 // A join's root step may be this many times the largest per-frame root step inside the source
@@ -32,7 +36,136 @@ constexpr double kPercentile = 0.99;
 // fraction of its speed without locking.
 constexpr double kLockedSkatingFraction = 0.1;
 
+// Skating (the `orate eval body` metric), in cm/s: the ZEGGS skeleton's legs are this long in
+// centimetres, so a database's centimetre is its leg length / kZeggsLegLengthCm.
+constexpr double kZeggsLegLengthCm = 78.1;
+constexpr double kContactBandCm = 3.0;
+constexpr double kFloorQuantile = 0.05;
+// The acceptance bar for foot skating.
+constexpr double kSkatingBarCmPerSecond = 2.0;
+// A pinned foot: below this horizontal speed, database units per second.
+constexpr double kPinnedSpeed = 1e-6;
+// On the shuffling takes IK pins at least this much more of the contact frames than root
+// locking alone.
+constexpr double kIkPinnedGain = 0.25;
+// IK may make the per-frame knee angle and hip-to-ankle distance steps at most this many times
+// the largest of the motion without it (lock transitions add no pops).
+constexpr double kIkStepFactor = 1.5;
+
+std::size_t u(int i) { return static_cast<std::size_t>(i); }
+
 Vec3 root_position(const motion::Pose& pose) { return pose.translations[0]; }
+
+// World positions of the legs' joints (hip, knee, ankle) and the facing direction, per frame.
+struct LegTracks {
+  std::vector<Vec3> hip[2], knee[2], ankle[2], facing;
+};
+
+LegTracks leg_tracks(const MotionDatabase& db, const motion::Clip& clip) {
+  using motion::Bone;
+  const Bone bones[2][3] = {{Bone::left_upper_leg, Bone::left_lower_leg, Bone::left_foot},
+                            {Bone::right_upper_leg, Bone::right_lower_leg, Bone::right_foot}};
+  LegTracks t;
+  std::vector<motion::Transform> world;
+  for (const motion::Pose& pose : clip.frames) {
+    motion::forward_kinematics(clip.skeleton, pose, world);
+    for (int k = 0; k < 2; ++k) {
+      t.hip[k].push_back(world[u(db.bones.require(bones[k][0]))].position);
+      t.knee[k].push_back(world[u(db.bones.require(bones[k][1]))].position);
+      t.ankle[k].push_back(world[u(db.bones.require(bones[k][2]))].position);
+    }
+    t.facing.push_back(motion::heading_frame(world, db.bones, db.up).rotation * Vec3::UnitZ());
+  }
+  return t;
+}
+
+// The skating metric of `orate eval body` (cm/s) and, through `pinned`, the fraction of its
+// contact frames where the foot does not move at all.
+double skating_cm_per_second(const MotionDatabase& db, const motion::Clip& clip,
+                             double* pinned = nullptr) {
+  const LegTracks t = leg_tracks(db, clip);
+  const Vec3 up = db.up.normalized();
+  const double cm = db.leg_length / kZeggsLegLengthCm;
+  double floor = INFINITY;
+  for (const auto& ankle : t.ankle) {
+    std::vector<double> heights;
+    for (const Vec3& p : ankle) heights.push_back(p.dot(up));
+    std::sort(heights.begin(), heights.end());
+    floor = std::min(floor, heights[static_cast<std::size_t>(
+                                kFloorQuantile * static_cast<double>(heights.size() - 1))]);
+  }
+  double sum = 0.0;
+  int frames = 0, still = 0;
+  for (const auto& ankle : t.ankle)
+    for (std::size_t f = 1; f < ankle.size(); ++f) {
+      if (ankle[f].dot(up) - floor > kContactBandCm * cm ||
+          ankle[f - 1].dot(up) - floor > kContactBandCm * cm)
+        continue;
+      Vec3 d = ankle[f] - ankle[f - 1];
+      d -= d.dot(up) * up;
+      const double speed = d.norm() * clip.frame_rate;
+      sum += speed / cm;
+      ++frames;
+      if (speed < kPinnedSpeed) ++still;
+    }
+  if (pinned) *pinned = frames > 0 ? static_cast<double>(still) / frames : 0.0;
+  return frames > 0 ? sum / frames : 0.0;
+}
+
+double knee_angle_degrees(const LegTracks& t, int k, std::size_t f) {
+  return motion::angle_between_degrees(
+      Quat::FromTwoVectors(t.hip[k][f] - t.knee[k][f], t.ankle[k][f] - t.knee[k][f]),
+      Quat::Identity());
+}
+
+// The knee's offset from the hip-ankle line along the facing direction (> 0: bent forward).
+double knee_bend(const LegTracks& t, int k, std::size_t f) {
+  const Vec3 axis = (t.ankle[k][f] - t.hip[k][f]).normalized();
+  const Vec3 knee = t.knee[k][f] - t.hip[k][f];
+  return (knee - knee.dot(axis) * axis).dot(t.facing[f]);
+}
+
+// The gesture clip with shuffling legs (knees bent 20 degrees): every 2 s each foot slides
+// 12 degrees of hip swing along the floor for 1.4 s, then lifts and swings back in 0.6 s, the
+// right foot half a cycle after the left. Root locking cannot hold both feet: they slide apart.
+motion::Clip make_shuffling_clip(double seconds, double beats_per_second, double phase) {
+  using namespace orate::motion;
+  Clip clip = test::make_gesture_clip(seconds, beats_per_second, phase);
+  const BoneMap bones = map_bones(clip.skeleton);
+  const Bone legs[2][3] = {{Bone::left_upper_leg, Bone::left_lower_leg, Bone::left_foot},
+                           {Bone::right_upper_leg, Bone::right_lower_leg, Bone::right_foot}};
+  constexpr double kCycle = 2.0, kSlide = 0.7, kBend = 20.0, kSwing = 6.0;
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    for (int k = 0; k < 2; ++k) {
+      const double s = std::fmod(f / clip.frame_rate / kCycle + 0.5 * k + phase, 1.0);
+      double swing = 0.0, lift = 0.0;
+      if (s < kSlide) {
+        swing = -kSwing + 2.0 * kSwing * s / kSlide;
+      } else {
+        const double x = (s - kSlide) / (1.0 - kSlide);
+        swing = kSwing - 2.0 * kSwing * x * x * (3.0 - 2.0 * x);
+        lift = std::sin(std::numbers::pi * x);
+      }
+      // Thigh forward (negative about X), shin back, foot turned back flat.
+      const double thigh = -kBend / 2 - swing - 30.0 * lift, shin = kBend + 60.0 * lift;
+      Pose& pose = clip.frames[u(f)];
+      pose.rotations[u(bones.require(legs[k][0]))] =
+          quat_from_euler_degrees({0, thigh, 0}, EulerOrder{});
+      pose.rotations[u(bones.require(legs[k][1]))] =
+          quat_from_euler_degrees({0, shin, 0}, EulerOrder{});
+      pose.rotations[u(bones.require(legs[k][2]))] =
+          quat_from_euler_degrees({0, -thigh - shin, 0}, EulerOrder{});
+    }
+  }
+  return clip;
+}
+
+MotionDatabase build_shuffling_database(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir / "takes");
+  motion::write_bvh(dir / "takes" / "shuffle_a.bvh", make_shuffling_clip(8.0, 1.0, 0.0));
+  motion::write_bvh(dir / "takes" / "shuffle_b.bvh", make_shuffling_clip(7.0, 1.3, 0.3));
+  return build_motion_database(dir / "takes");
+}
 
 // Largest angle (degrees) between any joint's local rotations in two poses.
 double max_rotation_step(const motion::Pose& a, const motion::Pose& b) {
@@ -60,19 +193,28 @@ class Synthesis : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     db_ = new MotionDatabase(test::build_tiny_database(orate::test::temp_dir("body_synthesis")));
+    shuffling_db_ = new MotionDatabase(
+        build_shuffling_database(orate::test::temp_dir("body_synthesis_shuffling")));
   }
-  static void TearDownTestSuite() { delete db_; }
-  static RetrievalPlan plan(double seconds, std::uint64_t seed = 0) {
+  static void TearDownTestSuite() {
+    delete db_;
+    delete shuffling_db_;
+  }
+  static RetrievalPlan plan(double seconds, std::uint64_t seed = 0,
+                            const MotionDatabase* db = nullptr) {
+    const MotionDatabase& from = db ? *db : *db_;
     RetrievalInput input;
     input.duration_seconds = seconds;
-    input.onset_envelope = test::pulse_envelope(seconds, db_->frame_rate, 2.5);
+    input.onset_envelope = test::pulse_envelope(seconds, from.frame_rate, 2.5);
     RetrievalOptions options;
     options.seed = seed;
-    return retrieve_motion(*db_, input, options);
+    return retrieve_motion(from, input, options);
   }
   static MotionDatabase* db_;
+  static MotionDatabase* shuffling_db_;  // feet sliding apart and stepping
 };
 MotionDatabase* Synthesis::db_ = nullptr;
+MotionDatabase* Synthesis::shuffling_db_ = nullptr;
 
 TEST_F(Synthesis, CoversThePlanOnTheDatabaseSkeleton) {
   for (const double seconds : {10.0, 23.47, 0.3}) {
@@ -180,6 +322,69 @@ TEST_F(Synthesis, FootLockingPinsContactFeet) {
   EXPECT_LE(locked_speed, kLockedSkatingFraction * free_speed);
 }
 
+TEST_F(Synthesis, LegIkHoldsContactFeetUnderTheSkatingBar) {
+  SynthesisOptions free, root_only, ik;
+  free.foot_locking = false;
+  root_only.leg_ik = false;
+  for (const MotionDatabase* db : {db_, shuffling_db_})
+    for (const std::uint64_t seed : {0u, 1u, 2u}) {
+      const RetrievalPlan p = plan(30.0, seed, db);
+      double pinned_root = 0.0, pinned = 0.0;
+      const double without = skating_cm_per_second(*db, synthesize_motion(*db, p, free));
+      const double root =
+          skating_cm_per_second(*db, synthesize_motion(*db, p, root_only), &pinned_root);
+      const double with = skating_cm_per_second(*db, synthesize_motion(*db, p, ik), &pinned);
+      std::printf(
+          "%s seed %d: skating %.3g cm/s without locking, %.3g root only, %.3g with leg IK "
+          "(%.0f%%, %.0f%% of contact frames pinned)\n",
+          db == db_ ? "standing" : "shuffling", static_cast<int>(seed), without, root, with,
+          100.0 * pinned_root, 100.0 * pinned);
+      EXPECT_LT(with, kSkatingBarCmPerSecond) << "seed " << seed;
+      EXPECT_LE(with, root) << "seed " << seed;
+      // Root locking alone holds one foot at a time; with both feet down and sliding apart,
+      // only IK holds them (what still moves is eased in and out of a lock).
+      if (db == shuffling_db_) {
+        EXPECT_GE(pinned, pinned_root + kIkPinnedGain) << "seed " << seed;
+      }
+    }
+}
+
+TEST_F(Synthesis, LegIkKeepsKneesForwardAndLockTransitionsSmooth) {
+  SynthesisOptions root_only, ik;
+  root_only.leg_ik = false;
+  for (const std::uint64_t seed : {0u, 1u}) {
+    const RetrievalPlan p = plan(30.0, seed, shuffling_db_);
+    const motion::Clip a = synthesize_motion(*shuffling_db_, p, root_only);
+    const motion::Clip b = synthesize_motion(*shuffling_db_, p, ik);
+    const LegTracks ta = leg_tracks(*shuffling_db_, a), tb = leg_tracks(*shuffling_db_, b);
+    double knee_step[2] = {0.0, 0.0}, reach_step[2] = {0.0, 0.0};
+    int backwards = 0;
+    for (int k = 0; k < 2; ++k)
+      for (std::size_t f = 1; f < ta.hip[k].size(); ++f) {
+        int i = 0;
+        for (const LegTracks* t : {&ta, &tb}) {
+          knee_step[i] = std::max(knee_step[i], std::abs(knee_angle_degrees(*t, k, f) -
+                                                         knee_angle_degrees(*t, k, f - 1)));
+          reach_step[i] =
+              std::max(reach_step[i], std::abs((t->ankle[k][f] - t->hip[k][f]).norm() -
+                                               (t->ankle[k][f - 1] - t->hip[k][f - 1]).norm()));
+          ++i;
+        }
+        if (knee_bend(tb, k, f) <= 0.0) ++backwards;
+      }
+    std::printf(
+        "seed %d: largest knee angle step %.3g deg/frame with IK, %.3g without; hip-ankle "
+        "distance step %.3g, %.3g units\n",
+        static_cast<int>(seed), knee_step[1], knee_step[0], reach_step[1], reach_step[0]);
+    EXPECT_EQ(backwards, 0) << "seed " << seed;
+    EXPECT_LE(knee_step[1], kIkStepFactor * knee_step[0]) << "seed " << seed;
+    EXPECT_LE(reach_step[1], kIkStepFactor * reach_step[0]) << "seed " << seed;
+    // IK turns the legs only: the root stays where root locking put it.
+    for (std::size_t f = 0; f < a.frames.size(); ++f)
+      ASSERT_EQ(root_position(a.frames[f]), root_position(b.frames[f])) << "frame " << f;
+  }
+}
+
 TEST_F(Synthesis, BadInputsAreClearErrors) {
   RetrievalPlan empty;
   empty.duration_seconds = 3.0;
@@ -195,6 +400,14 @@ TEST_F(Synthesis, BadInputsAreClearErrors) {
   bad = {};
   bad.contact_speed = NAN;
   EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }), HasSubstr("contact_speed"));
+  bad = {};
+  bad.contact_min_seconds = -0.1;
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
+              HasSubstr("contact_min_seconds"));
+  bad = {};
+  bad.lock_blend_seconds = 1.5;
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
+              HasSubstr("lock_blend_seconds"));
 
   RetrievalPlan wrong = p;
   wrong.nodes.front().node = static_cast<int>(db_->nodes.size());

@@ -18,7 +18,8 @@
 // slots are joined only by graph edges (a take's consecutive nodes are edges of cost 0). The path
 // minimises C = lambda_t * sum C_t + sum C_p, where C_t is the edge cost divided by the database's
 // sigma, and C_p is lambda_s * C_s for a slot holding semantic cues (C_s: stroke-time mismatch in
-// units of stroke_tolerance_seconds per cue; a node of the wrong kind costs kWrongKindCost) and
+// units of stroke_tolerance_seconds per cue; a cue the slot's node does not perform costs
+// kMissedCueCost, except a fallback cue in a semantic node's slot, which costs nothing) and
 // lambda_r * C_r * slot seconds otherwise (C_r = (1 - correlation) / 2, in [0, 1], between the
 // node's motion-strength curve and the onset envelope over the slot, both resampled to
 // kRhythmBins bins; in a silent slot the node's mean strength relative to the database's
@@ -40,8 +41,9 @@ namespace orate::body {
 
 // Bins both curves are resampled to before the rhythm correlation.
 inline constexpr int kRhythmBins = 16;
-// C_s of a node whose kind differs from a cue in its slot (per cue): effectively forbidden.
-inline constexpr double kWrongKindCost = 1000.0;
+// C_s of a cue in a slot whose node performs another kind (per cue): worse than a stroke
+// 1.5 s off (at the default tolerance), so cues are missed only when they crowd each other.
+inline constexpr double kMissedCueCost = 5.0;
 // C_s of a semantic node in a slot with no cue of its kind (a gesture nobody asked for).
 inline constexpr double kUnrequestedGestureCost = 2.0;
 // Cost per fully trimmed slot when the last node runs past the speech's end (prorated).

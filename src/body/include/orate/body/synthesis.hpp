@@ -20,10 +20,14 @@
 //   and translation) is added to the next node and decays to zero over blend_seconds with a
 //   smoothstep, so poses and the root stay continuous and the join frame continues the previous
 //   node's velocity (an inertialization-style offset blend).
-// - Foot locking: a foot is in contact when it is within contact_height (leg lengths) of the lowest
-//   foot height of the output and moves slower than contact_speed (leg lengths per second); while
-//   any foot is in contact the root's horizontal drift is cancelled so that the contact foot (the
-//   mean of both when both touch) stays put on the ground plane.
+// - Foot locking: a foot is in contact from a frame where it lies within contact_height (leg
+//   lengths) of the floor (the lower of the feet's 5th-percentile heights) and moves slower than
+//   contact_speed (leg lengths per second) until it rises or speeds past 1.5 times those
+//   (hysteresis); gaps and contacts shorter than contact_min_seconds are filled and dropped.
+//   The root's horizontal drift is cancelled while a foot is in contact (the mean of both when
+//   both touch), then (leg_ik) two-bone IK holds each foot at its position at the contact's start
+//   (horizontally; its height stays its own), keeping the foot's world orientation, with the lock
+//   eased in and out over lock_blend_seconds.
 #pragma once
 
 #include "orate/body/motion_database.hpp"
@@ -46,14 +50,23 @@ struct SynthesisOptions {
   // Contact: foot speed (world, horizontal and vertical), leg lengths per second; [0, 10].
   // Default 0.3.
   double contact_speed = 0.3;
+  // Contact: shortest contact kept and shortest gap between two contacts kept, seconds; [0, 2].
+  // Default 0.1.
+  double contact_min_seconds = 0.1;
+  // Leg IK holding the contact feet in place (with foot_locking; off: the root correction only).
+  // Default on.
+  bool leg_ik = true;
+  // Ease-in of a foot lock from the contact's start and ease-out after its end, seconds; [0, 1]
+  // (0: one frame). Default 0.15.
+  double lock_blend_seconds = 0.15;
 };
 
 // The plan as a clip on db.skeleton at options.frame_rate (or db.frame_rate) with
 // round(plan.duration_seconds * frame_rate) frames (at least 1). Throws orate::Error on an empty
 // plan, a database without frames, a planned node outside the database, a non-positive or
 // non-finite warp or slot, a plan duration that is not positive, or an option out of range.
-// Root alignment and foot locking use the database's bone map (hips, upper legs, feet: every
-// built database maps them); an unmapped one is an orate::Error.
+// Root alignment and foot locking use the database's bone map (hips, upper and lower legs, feet:
+// every built database maps them); an unmapped one is an orate::Error.
 motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& plan,
                                const SynthesisOptions& options = {});
 
