@@ -11,3 +11,10 @@ orate_test(test_body_data
   LABELS integration)
 target_compile_definitions(test_body_data PRIVATE
   ORATE_BANDAI_ANNOTATIONS="${PROJECT_SOURCE_DIR}/tests/data/motion-db/bandai.annotations.json")
+
+# Body evaluation metrics: synthetic cases, and the ZEGGS take against its own speech (skips
+# without the data; the audio module computes the speech onsets in the test only).
+orate_test(test_body_evaluate
+  SOURCES test_evaluate.cpp
+  DEPS orate::body orate::audio
+  LABELS unit integration)
