@@ -14,6 +14,7 @@
 #include "orate/core/file.hpp"
 #include "orate/core/log.hpp"
 #include "orate/face/livelink_csv.hpp"
+#include "orate/motion/bvh.hpp"
 #include "orate/pipeline/analyze.hpp"
 #include "orate/pipeline/animate.hpp"
 #include "orate/speech/tts.hpp"
@@ -26,6 +27,9 @@ namespace {
 // Exit codes: 0 success, 1 the input or the work failed, 2 the command line is wrong.
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
+
+// motion-db build warns when the graph pruning drops more than this fraction of the motion.
+constexpr double kKeptMotionWarning = 0.25;
 
 // Text files are read up to this size; synthesis itself takes at most speech::kMaxTextBytes.
 constexpr std::size_t kMaxTextFileBytes = 16 * 1024 * 1024;
@@ -96,6 +100,8 @@ void write_performance(const std::vector<std::string>& outputs,
       face::write_livelink_csv(output, performance.face);
     } else if (ext == ".wav") {
       audio::write_wav(output, performance.analysis.speech.audio);
+    } else if (ext == ".bvh") {
+      motion::write_bvh(output, performance.body.value().clip);
     }
   }
 }
@@ -131,6 +137,9 @@ struct Options {
   std::string timeline;
   bool list_languages = false;
   bool list_voices = false;
+  std::string motion_db;
+  std::uint64_t seed = 0;
+  double temperature = 0.1;
 };
 
 void add_markup_option(CLI::App& command, Options& o) {
@@ -248,8 +257,16 @@ int main(int argc, char** argv) {
   add_align_options(*animate, o);
   animate->add_option("--fps", o.fps, "animation frames per second (0, 1000]")
       ->capture_default_str();
+  animate->add_option("--motion-db", o.motion_db,
+                      "gesture database (orate motion-db build) for body motion");
+  animate->add_option("--seed", o.seed, "body motion seed: another seed, another valid motion")
+      ->capture_default_str();
+  animate->add_option("--temperature", o.temperature,
+                      "body motion diversity [0, 10]: 0 always picks the best path")
+      ->capture_default_str();
   animate->add_option("-o,--output", o.outputs,
-                      "face.csv (Live Link Face), performance.json, speech.wav; repeatable")
+                      "face.csv (Live Link Face), body.bvh, performance.json, speech.wav; "
+                      "repeatable")
       ->required();
 
   auto* avatar = app.add_subcommand("avatar", "inspect avatar files (glTF, GLB, VRM)");
@@ -336,6 +353,11 @@ int main(int argc, char** argv) {
       if (db_sigma != 0.0) db_build.graph.sigma = db_sigma;
       db_build.progress = [](const std::string& line) { log::info("motion-db build: {}", line); };
       const body::MotionDatabase db = body::build_motion_database(db_input, db_build);
+      const double kept = db.total_node_seconds();
+      if (db.report.seconds_dropped > kKeptMotionWarning * (kept + db.report.seconds_dropped))
+        log::warn("motion-db build: {:.0f}% of the motion lies outside the largest strongly "
+                  "connected component and was dropped; --connect keeps it",
+                  100.0 * db.report.seconds_dropped / (kept + db.report.seconds_dropped));
       body::save_motion_database(db_output, db);
       if (!quiet) std::cout << body::describe_motion_database(db, db_output);
     } else if (db_info_cmd->parsed()) {
@@ -344,10 +366,21 @@ int main(int argc, char** argv) {
       auto loaded = avatar::load_avatar(avatar_file);
       std::cout << avatar::format_report(loaded, avatar::describe(loaded));
     } else if (animate->parsed()) {
-      check_outputs(o.outputs, {".csv", ".json", ".wav"}, "animate");
+      check_outputs(o.outputs, {".csv", ".bvh", ".json", ".wav"}, "animate");
       if (!o.text.given && o.audio.empty()) fail("animate: give --text, --text-file or --audio");
+      for (const auto& output : o.outputs)
+        if (extension_of(output) == ".bvh" && o.motion_db.empty())
+          fail("{}: body motion needs a gesture database: --motion-db DB (orate motion-db build)",
+               output);
       pipeline::AnimateRequest request;
       request.analyze = make_request(o, true);
+      std::optional<body::MotionDatabase> db;
+      if (!o.motion_db.empty()) {
+        db = body::load_motion_database(o.motion_db);
+        request.motion_database = &*db;
+        request.body.retrieval.seed = o.seed;
+        request.body.retrieval.temperature = o.temperature;
+      }
       write_performance(o.outputs, pipeline::animate(request), json);
     } else if (analyze->parsed()) {
       check_outputs(o.outputs, {".json", ".wav"}, "analyze");

@@ -18,6 +18,8 @@ Performance animate(const AnimateRequest& request) {
   performance.face = has_phonemes
                          ? face::correct_articulation(lips, analysis.speech, request.correction)
                          : std::move(lips);
+  if (request.motion_database)
+    performance.body = animate_body(analysis, *request.motion_database, request.body);
   return performance;
 }
 
@@ -39,6 +41,15 @@ nlohmann::ordered_json to_json(const Performance& performance, const JsonOptions
     frames.push_back(std::move(frame));
   }
   out["face"] = std::move(face);
+  if (performance.body) {
+    const auto& clip = performance.body->clip;
+    nlohmann::ordered_json body;
+    body["fps"] = clip.frame_rate;
+    body["frame_count"] = clip.frame_count();
+    body["joint_count"] = clip.skeleton.size();
+    body["plan"] = plan_json(*performance.body, performance.analysis);
+    out["body"] = std::move(body);
+  }
   return out;
 }
 

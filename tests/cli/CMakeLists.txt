@@ -2,5 +2,5 @@
 # stderr and outputs.
 add_test(NAME cli_end_to_end
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:orate> ${ORATE_DATA_DIR}
-          ${CMAKE_CURRENT_BINARY_DIR}/work)
+          ${CMAKE_CURRENT_BINARY_DIR}/work ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_end_to_end PROPERTIES LABELS "integration" TIMEOUT 600)

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # End-to-end tests of the orate command line: exit status, one-line errors, outputs.
-#   test_cli.sh ORATE_BINARY DATA_DIR WORK_DIR
+#   test_cli.sh ORATE_BINARY DATA_DIR WORK_DIR SOURCE_DIR
 set -uo pipefail
 orate="$1"
 data="$2"
 work="$3"
+source_dir="$4"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 passed=0
 failed=0
@@ -171,7 +172,7 @@ p = json.load(open("perf.json"))
 assert len(p["face"]["channels"]) == 52 and len(p["face"]["frames"]) == len(rows) - 1
 PY
 expect_ok "animate audio only" "$orate" animate --audio zh.wav --lang cmn -o zface.csv
-expect_error "animate bvh not yet" "unsupported output format '.bvh'" "$orate" animate --text hi -o body.bvh
+expect_error "animate bvh without database" "needs a gesture database" "$orate" animate --text hi -o body.bvh
 expect_error "animate nothing" "give --text" "$orate" animate -o n.csv
 
 # motion-db (body module): build from the Bandai dataset-2 takes (their own .json labels are not
@@ -181,6 +182,27 @@ if [[ -d "$data/mocap/bandai/dataset-2" ]]; then
   expect_ok "motion-db info" "$orate" motion-db info gestures.omdb
   grep -q "^nodes: " out.log && ok || bad "motion-db info: no nodes line"
   rm -f gestures.omdb
+  expect_ok "motion-db build annotated" "$orate" -q motion-db build "$data/mocap/bandai/dataset-2" \
+    --annotations "$source_dir/tests/data/motion-db/bandai.annotations.json" --connect -o gestures.omdb
+  expect_ok "animate body" "$orate" animate --motion-db gestures.omdb --seed 3 -o body.bvh -o body.json \
+    --text "Hello everyone! We have waited for this meeting for a very long time, and there is a lot to talk about. So now, please put your hands up."
+  python3 - <<'PY' || bad "animate body outputs"
+import json
+p = json.load(open("body.json"))
+b = p["body"]
+lines = open("body.bvh").read().splitlines()
+frames = int(next(l for l in lines if l.startswith("Frames:")).split()[1])
+assert frames == b["frame_count"] == len(p["face"]["frames"]), (frames, b["frame_count"])
+nodes = b["plan"]["nodes"]
+assert nodes[0]["start"] == 0 and abs(nodes[-1]["end"] - p["duration"]) < 1e-3, nodes
+assert all(a["end"] == b2["start"] for a, b2 in zip(nodes, nodes[1:]))
+performed = {n["semantic_kind"] for n in nodes if n.get("kind") == n.get("semantic_kind")}
+assert performed == {"greeting", "up"}, nodes
+strokes = {s["kind"]: s["stroke"] for s in p["semantic"]}
+assert all(abs(n["stroke"] - strokes[n["kind"]]) < 0.3 for n in nodes if n["kind"] in performed), nodes
+PY
+  expect_error "animate missing database" "absent.omdb" "$orate" animate --text hi --motion-db absent.omdb -o b.bvh
+  rm -f gestures.omdb body.bvh body.json
 fi
 mkdir -p no_bvh
 expect_error "motion-db empty dir" "no .bvh files" "$orate" motion-db build no_bvh -o e.omdb

@@ -1,1 +1,1 @@
-orate_test(test_pipeline SOURCES test_analyze.cpp DEPS orate::pipeline LABELS integration)
+orate_test(test_pipeline SOURCES test_analyze.cpp test_body.cpp DEPS orate::pipeline LABELS integration)

@@ -1,0 +1,166 @@
+// The body stage: cues and rhythm envelope from the analysis, retrieval, synthesis, plan JSON.
+#include "orate/pipeline/body.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "orate/core/error.hpp"
+
+namespace orate::pipeline {
+namespace {
+
+constexpr double kOnsetPercentile = 0.95;
+constexpr double kOnsetCap = 2.0;
+constexpr double kAccentSigmaSeconds = 0.06;
+constexpr double kSmoothingSeconds = 0.1;
+constexpr double kSilenceDecibels = 40.0;
+
+std::size_t u(int i) { return static_cast<std::size_t>(i); }
+
+// Seconds and costs to the microsecond, as the rest of the timeline JSON.
+double rounded(double x) { return std::round(x * 1e6) / 1e6; }
+
+// Linear interpolation of a per-frame feature at `time` (clamped to its ends).
+double sample(const std::vector<float>& values, const audio::Features& features, double time) {
+  if (values.empty()) return 0.0;
+  const double x = std::clamp((time - features.start_time) * features.fps, 0.0,
+                              static_cast<double>(values.size() - 1));
+  const auto i = static_cast<std::size_t>(x);
+  const std::size_t j = std::min(i + 1, values.size() - 1);
+  const double w = x - static_cast<double>(i);
+  return values[i] * (1.0 - w) + values[j] * w;
+}
+
+double percentile(std::vector<float> values, double p) {
+  if (values.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(p * static_cast<double>(values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+std::vector<float> moving_average(const std::vector<float>& x, int half) {
+  if (half <= 0 || x.empty()) return x;
+  std::vector<double> prefix(x.size() + 1, 0.0);
+  for (std::size_t i = 0; i < x.size(); ++i) prefix[i + 1] = prefix[i] + x[i];
+  std::vector<float> out(x.size());
+  const int n = static_cast<int>(x.size());
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - half), b = std::min(n, i + half + 1);
+    out[u(i)] = static_cast<float>((prefix[u(b)] - prefix[u(a)]) / (b - a));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<float> speech_envelope(const audio::Features& features, double frame_rate,
+                                   double duration) {
+  if (!std::isfinite(frame_rate) || frame_rate <= 0.0)
+    fail("speech envelope: frame rate {} is not positive", frame_rate);
+  if (!std::isfinite(duration) || duration <= 0.0)
+    fail("speech envelope: duration {} s is not positive", duration);
+  const int frames = std::max(1, static_cast<int>(std::lround(duration * frame_rate)));
+  std::vector<float> envelope(u(frames), 0.0f);
+  if (features.frame_count == 0) return envelope;
+
+  const double onset_scale = percentile(features.onset_strength, kOnsetPercentile);
+  float loudest = 0.0f;
+  for (float r : features.rms) loudest = std::max(loudest, r);
+  const double gate = loudest * std::pow(10.0, -kSilenceDecibels / 20.0);
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / frame_rate;
+    double value = 0.0;
+    if (onset_scale > 0.0)
+      value = std::min(kOnsetCap, sample(features.onset_strength, features, t) / onset_scale);
+    for (const auto& accent : features.accents) {
+      const double d = (t - accent.time) / kAccentSigmaSeconds;
+      if (std::abs(d) < 4.0) value += accent.strength * std::exp(-0.5 * d * d);
+    }
+    envelope[u(f)] = static_cast<float>(value);
+  }
+  envelope = moving_average(envelope, static_cast<int>(std::lround(kSmoothingSeconds * frame_rate / 2)));
+  for (int f = 0; f < frames; ++f)
+    if (sample(features.rms, features, f / frame_rate) <= gate) envelope[u(f)] = 0.0f;
+  return envelope;
+}
+
+std::vector<body::SemanticCue> semantic_cues(const Analysis& analysis,
+                                             std::vector<std::size_t>* tags) {
+  std::vector<body::SemanticCue> cues;
+  if (tags) tags->clear();
+  const double duration = analysis.speech.audio.duration();
+  for (std::size_t i = 0; i < analysis.semantic.size(); ++i) {
+    const auto& timed = analysis.semantic[i];
+    if (!timed.timed) continue;
+    body::SemanticCue cue;
+    cue.kind = timed.tag.kind;
+    cue.stroke_time = std::clamp(timed.stroke, 0.0, duration);
+    cue.first_word = timed.tag.first_word;
+    cue.word_count = timed.tag.word_count;
+    cues.push_back(cue);
+    if (tags) tags->push_back(i);
+  }
+  return cues;
+}
+
+BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabase& db,
+                             const BodyOptions& options) {
+  BodyPerformance out;
+  body::RetrievalInput input;
+  input.duration_seconds = analysis.speech.audio.duration();
+  if (input.duration_seconds <= 0.0) fail("body: the speech is empty");
+  input.cues = semantic_cues(analysis, &out.cue_tags);
+  input.onset_envelope = speech_envelope(analysis.features, db.frame_rate, input.duration_seconds);
+  out.cues = input.cues;
+  out.plan = body::retrieve_motion(db, input, options.retrieval);
+  body::SynthesisOptions synthesis = options.synthesis;
+  if (synthesis.frame_rate == 0.0) synthesis.frame_rate = analysis.features.fps;
+  out.clip = body::synthesize_motion(db, out.plan, synthesis);
+  // One body frame per face frame: the features (and the face) have a frame at each end.
+  if (options.synthesis.frame_rate == 0.0 && analysis.features.frame_count > 0)
+    out.clip.frames.resize(u(analysis.features.frame_count), out.clip.frames.back());
+  out.database_fps = db.frame_rate;
+  for (const auto& planned : out.plan.nodes) {
+    const auto& node = db.nodes.at(u(planned.node));
+    out.sources.push_back({db.takes.at(u(node.take)).source, node.first_frame,
+                           node.first_frame + planned.node_frames, node.kind,
+                           planned.start_seconds + node.stroke_frame / db.frame_rate * planned.warp});
+  }
+  return out;
+}
+
+nlohmann::ordered_json plan_json(const BodyPerformance& body, const Analysis& analysis) {
+  nlohmann::ordered_json plan;
+  plan["database_fps"] = body.database_fps;
+  plan["total_cost"] = rounded(body.plan.total_cost);
+  auto& nodes = plan["nodes"] = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < body.plan.nodes.size(); ++i) {
+    const auto& planned = body.plan.nodes[i];
+    const auto& source = body.sources.at(i);
+    nlohmann::ordered_json j;
+    j["node"] = planned.node;
+    j["source"] = source.take;
+    j["first_frame"] = source.first_frame;
+    j["end_frame"] = source.end_frame;
+    j["kind"] = source.kind ? std::string(text::to_string(*source.kind)) : std::string("beat");
+    j["start"] = rounded(planned.start_seconds);
+    j["end"] = rounded(planned.end_seconds);
+    j["stroke"] = rounded(source.stroke);
+    j["warp"] = rounded(planned.warp);
+    j["transition_cost"] = rounded(planned.transition_cost);
+    j["semantic_cost"] = rounded(planned.semantic_cost);
+    j["rhythm_cost"] = rounded(planned.rhythm_cost);
+    if (planned.cue) {
+      const std::size_t tag = body.cue_tags.at(*planned.cue);
+      j["semantic"] = tag;
+      j["semantic_kind"] = std::string(text::to_string(analysis.semantic.at(tag).tag.kind));
+      j["word"] = analysis.semantic.at(tag).word;
+    }
+    nodes.push_back(std::move(j));
+  }
+  auto& fallback = plan["beat_fallback"] = nlohmann::ordered_json::array();
+  for (std::size_t cue : body.plan.fallback_cues) fallback.push_back(body.cue_tags.at(cue));
+  return plan;
+}
+
+}  // namespace orate::pipeline

@@ -1,0 +1,82 @@
+// The body stage: the analysed speech and text to a gesture performance from a motion database
+// (retrieval over the motion graph, then synthesis; docs/motion-db.md).
+//
+//   auto analysis = orate::pipeline::analyze(request);
+//   auto db = orate::body::load_motion_database("gestures.omdb");
+//   orate::pipeline::BodyOptions options;
+//   options.retrieval.seed = 3;
+//   orate::pipeline::BodyPerformance body = orate::pipeline::animate_body(analysis, db, options);
+//   orate::motion::write_bvh("body.bvh", body.clip);
+//
+// What the body follows:
+// - meaning: every timed semantic tag of the text becomes a cue whose stroke is the tag's stroke
+//   time (the keyword's stressed vowel); a kind the database lacks is performed as a beat gesture
+//   (retrieval warns and lists it in plan.fallback_cues);
+// - rhythm: speech_envelope() of the audio features at the database frame rate.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "orate/audio/features.hpp"
+#include "orate/body/motion_database.hpp"
+#include "orate/body/retrieval.hpp"
+#include "orate/body/synthesis.hpp"
+#include "orate/motion/skeleton.hpp"
+#include "orate/pipeline/analyze.hpp"
+
+namespace orate::pipeline {
+
+struct BodyOptions {
+  body::RetrievalOptions retrieval;
+  body::SynthesisOptions synthesis;  // frame_rate 0: the face's (analysis features) frame rate
+};
+
+// Where a planned node's motion comes from, resolved against the database.
+struct NodeSource {
+  std::string take;                       // the take's source file, relative to the build folder
+  int first_frame = 0, end_frame = 0;     // played take frames at the database frame rate
+  std::optional<text::SemanticKind> kind;  // nullopt: beat / idle motion
+  double stroke = 0.0;                    // the node's stroke in the speech, seconds
+};
+
+struct BodyPerformance {
+  double database_fps = 30.0;
+  body::RetrievalPlan plan;
+  std::vector<NodeSource> sources;      // per plan node
+  std::vector<body::SemanticCue> cues;  // plan.nodes[i].cue indexes these
+  std::vector<std::size_t> cue_tags;    // per cue: its index in Analysis::semantic
+  // On the database skeleton; at the face's frame rate (synthesis.frame_rate 0) it has the
+  // face's frame count (the last pose held for the frame at the very end).
+  motion::Clip clip;
+};
+
+// Rhythm envelope of speech for retrieval, one value per frame at `frame_rate` over
+// round(duration * frame_rate) frames: the spectral-flux onset strength (normalised by its 95th
+// percentile, capped at 2) plus a 60 ms Gaussian bump per prosodic accent scaled by its strength,
+// smoothed over 0.1 s and gated to zero where the frame's RMS is more than 40 dB below the
+// loudest frame's (silence), so that pauses get idle motion. Throws orate::Error on a
+// non-positive frame rate or duration.
+std::vector<float> speech_envelope(const audio::Features& features, double frame_rate,
+                                   double duration);
+
+// The cues of the analysis's timed semantic tags (markup clips included; retrieval performs them
+// as beat gestures until the database can name clips), with each cue's index in
+// Analysis::semantic in `tags` when given.
+std::vector<body::SemanticCue> semantic_cues(const Analysis& analysis,
+                                             std::vector<std::size_t>* tags = nullptr);
+
+// Throws orate::Error from retrieval or synthesis (options out of range, an unusable database).
+BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabase& db,
+                             const BodyOptions& options = {});
+
+// The plan as JSON: database frame rate, and per node its index, source file, frame range in the
+// take (at the database frame rate), kind ("beat" for beat/idle motion), slot start/end, warp,
+// unweighted costs and the cue it performs (index into "semantic" of the timeline, with kind and
+// word). Also the total cost and the cues performed as beat gestures.
+nlohmann::ordered_json plan_json(const BodyPerformance& body, const Analysis& analysis);
+
+}  // namespace orate::pipeline

@@ -1,0 +1,158 @@
+// The body stage of the pipeline: rhythm envelope, cues, and animate() with a motion database
+// (the body tests' tiny synthetic database).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "../body/body_test_support.hpp"
+#include "orate/pipeline/animate.hpp"
+#include "test_data.hpp"
+
+namespace orate::pipeline {
+namespace {
+
+using ::testing::HasSubstr;
+
+class BodyStage : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const auto dir = test::temp_dir("pipeline-body");
+    body::test::write_tiny_database(dir);
+    db_ = new body::MotionDatabase(body::build_motion_database(dir));
+  }
+  static void TearDownTestSuite() {
+    delete db_;
+    db_ = nullptr;
+  }
+  static Performance perform(const std::string& text, std::uint64_t seed) {
+    AnimateRequest request;
+    request.analyze.text = text;
+    request.motion_database = db_;
+    request.body.retrieval.seed = seed;
+    return animate(request);
+  }
+  static body::MotionDatabase* db_;
+};
+body::MotionDatabase* BodyStage::db_ = nullptr;
+
+TEST_F(BodyStage, EnvelopeFollowsSpeechAndIsSilentInPauses) {
+  AnalyzeRequest request;
+  request.text = "One two three. [pause 1000ms] Four five six.";
+  const Analysis analysis = analyze(request);
+  const double duration = analysis.speech.audio.duration();
+  const auto envelope = speech_envelope(analysis.features, 30.0, duration);
+  ASSERT_EQ(envelope.size(), static_cast<std::size_t>(std::lround(duration * 30.0)));
+  ASSERT_EQ(analysis.pauses.size(), 1u);
+  const auto& pause = analysis.pauses.front();
+  double in_pause = 0.0, in_speech = 0.0;
+  int pause_frames = 0, speech_frames = 0;
+  for (std::size_t f = 0; f < envelope.size(); ++f) {
+    EXPECT_TRUE(std::isfinite(envelope[f]) && envelope[f] >= 0.0f);
+    const double t = static_cast<double>(f) / 30.0;
+    if (t > pause.start + 0.15 && t < pause.end - 0.15) {
+      in_pause += envelope[f];
+      ++pause_frames;
+    } else if (t > analysis.speech.words.front().start && t < pause.start - 0.1) {
+      in_speech += envelope[f];
+      ++speech_frames;
+    }
+  }
+  ASSERT_GT(pause_frames, 10);
+  EXPECT_EQ(in_pause, 0.0);
+  EXPECT_GT(in_speech / speech_frames, 0.2);
+
+  // Another frame rate: the same curve, resampled.
+  EXPECT_EQ(speech_envelope(analysis.features, 60.0, duration).size(),
+            static_cast<std::size_t>(std::lround(duration * 60.0)));
+  EXPECT_THAT(body::test::error_of([&] { speech_envelope(analysis.features, 0.0, duration); }),
+              HasSubstr("frame rate"));
+  EXPECT_THAT(body::test::error_of([&] { speech_envelope(analysis.features, 30.0, -1.0); }),
+              HasSubstr("duration"));
+}
+
+TEST_F(BodyStage, CuesAreTheTimedSemanticTags) {
+  AnalyzeRequest request;
+  request.text = "Thank you. I have three ideas.";
+  const Analysis analysis = analyze(request);
+  std::vector<std::size_t> tags;
+  const auto cues = semantic_cues(analysis, &tags);
+  ASSERT_EQ(cues.size(), analysis.semantic.size());
+  ASSERT_EQ(tags.size(), cues.size());
+  for (std::size_t i = 0; i < cues.size(); ++i) {
+    const auto& tag = analysis.semantic[tags[i]];
+    EXPECT_EQ(cues[i].kind, tag.tag.kind);
+    EXPECT_DOUBLE_EQ(cues[i].stroke_time, tag.stroke);
+  }
+  EXPECT_EQ(cues.front().kind, text::SemanticKind::thanks);
+}
+
+TEST_F(BodyStage, AnimateAddsBodyMotionThatPerformsTheText) {
+  const std::string text =
+      "We waited a long time for this day, and there is a lot to say. Thank you all for coming.";
+  const Performance a = perform(text, 1);
+  ASSERT_TRUE(a.body.has_value());
+  const auto& body = *a.body;
+  // One body frame per face frame, at the face's rate.
+  EXPECT_EQ(body.clip.frame_rate, a.face.fps);
+  EXPECT_EQ(body.clip.frame_count(), a.face.frame_count);
+  // The plan covers the speech without gaps.
+  ASSERT_FALSE(body.plan.nodes.empty());
+  EXPECT_EQ(body.plan.nodes.front().start_seconds, 0.0);
+  EXPECT_NEAR(body.plan.nodes.back().end_seconds, a.analysis.speech.audio.duration(), 1e-9);
+  for (std::size_t i = 1; i < body.plan.nodes.size(); ++i)
+    EXPECT_EQ(body.plan.nodes[i].start_seconds, body.plan.nodes[i - 1].end_seconds);
+  ASSERT_EQ(body.sources.size(), body.plan.nodes.size());
+
+  // "Thank" gets the database's thanks gesture, its stroke near the keyword's.
+  const auto thanks = std::find_if(a.analysis.semantic.begin(), a.analysis.semantic.end(),
+                                   [](const auto& t) { return t.tag.kind == text::SemanticKind::thanks; });
+  ASSERT_NE(thanks, a.analysis.semantic.end());
+  const auto performed = std::find_if(body.sources.begin(), body.sources.end(), [](const auto& s) {
+    return s.kind == text::SemanticKind::thanks;
+  });
+  ASSERT_NE(performed, body.sources.end());
+  EXPECT_LT(std::abs(performed->stroke - thanks->stroke), 0.3);
+
+  // The JSON carries the plan; another seed gives another motion, the same seed the same.
+  const auto json = to_json(a);
+  ASSERT_TRUE(json.contains("body"));
+  const auto& nodes = json["body"]["plan"]["nodes"];
+  ASSERT_EQ(nodes.size(), body.plan.nodes.size());
+  EXPECT_EQ(nodes[0]["source"].get<std::string>().substr(0, 5), "take_");
+  bool names_thanks = false;
+  for (const auto& node : nodes)
+    names_thanks |= node["kind"] == "thanks" && node.contains("word") && node["word"] == "Thank";
+  EXPECT_TRUE(names_thanks) << nodes.dump();
+
+  // The same analysis with the same seed: the same motion; another seed: another motion.
+  // (espeak-ng's samples differ slightly between syntheses in one process, so the analysis is
+  // reused rather than made again.)
+  BodyOptions options;
+  options.retrieval.seed = 1;
+  const BodyPerformance same = animate_body(a.analysis, *db_, options);
+  options.retrieval.seed = 2;
+  const BodyPerformance other = animate_body(a.analysis, *db_, options);
+  EXPECT_EQ(plan_json(same, a.analysis).dump(), plan_json(body, a.analysis).dump());
+  double same_diff = 0.0, other_diff = 0.0;
+  for (std::size_t f = 0; f < body.clip.frames.size(); ++f)
+    for (std::size_t j = 0; j < body.clip.frames[f].rotations.size(); ++j) {
+      const auto& q = body.clip.frames[f].rotations[j];
+      same_diff += q.angularDistance(same.clip.frames[f].rotations[j]);
+      other_diff += q.angularDistance(other.clip.frames[f].rotations[j]);
+    }
+  EXPECT_EQ(same_diff, 0.0);
+  EXPECT_GT(other_diff, 0.0);
+}
+
+TEST_F(BodyStage, NoDatabaseNoBody) {
+  AnimateRequest request;
+  request.analyze.text = "Hello there.";
+  const Performance p = animate(request);
+  EXPECT_FALSE(p.body.has_value());
+  EXPECT_FALSE(to_json(p).contains("body"));
+}
+
+}  // namespace
+}  // namespace orate::pipeline
