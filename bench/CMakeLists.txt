@@ -49,3 +49,13 @@ target_link_libraries(bench_body PRIVATE orate::body benchmark::benchmark)
 target_compile_definitions(bench_body PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
   ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 orate_apply_warnings(bench_body)
+
+# Body acceptance figures (issue 4): rhythm on the ZEGGS take half against half (with the human
+# reference, a random walk and reversed audio), roughness, skating, diversity, semantic coverage.
+#   build/bench/eval_body [--seeds 3]   (finds the mocap through ORATE_DATA_DIR)
+add_executable(eval_body eval_body.cpp)
+target_link_libraries(eval_body PRIVATE orate::pipeline)
+target_compile_definitions(eval_body PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
+                                             ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+orate_apply_warnings(eval_body)
+

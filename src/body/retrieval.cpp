@@ -18,6 +18,14 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 constexpr double kFlatCurveNorm = 1e-9;
 constexpr double kEulerGamma = 0.57721566490153286;
 constexpr auto kBins = static_cast<std::size_t>(kRhythmBins);
+// Cue and onset times may lie this far outside the speech (rounding).
+constexpr double kCueSlackSeconds = 1e-6;
+// Samples of the stroke-alignment kernel per speech frame.
+constexpr int kOnsetKernelResolution = 4;
+// Node strength peaks: local maxima within this many seconds either side that rise above the
+// node's mean strength by this fraction of its standard deviation.
+constexpr double kPeakHalfWindowSeconds = 0.1;
+constexpr double kPeakProminence = 0.3;
 
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
 
@@ -34,6 +42,11 @@ void check_options(const RetrievalOptions& o) {
   check_range("min_warp", o.min_warp, 0.5, 1.0);
   check_range("max_warp", o.max_warp, 1.0, 2.0);
   check_range("warp_steps", o.warp_steps, 1, 32);
+  check_range("beat_weight", o.beat_weight, 0.0, 1.0);
+  check_range("level_weight", o.level_weight, 0.0, 1.0);
+  if (!std::isfinite(o.beat_sigma_seconds) || o.beat_sigma_seconds <= 0.0 ||
+      o.beat_sigma_seconds > 1.0)
+    fail("retrieval: option beat_sigma_seconds = {} is outside (0, 1]", o.beat_sigma_seconds);
   if (!std::isfinite(o.stroke_tolerance_seconds) || o.stroke_tolerance_seconds <= 0.0 ||
       o.stroke_tolerance_seconds > 10.0)
     fail("retrieval: option stroke_tolerance_seconds = {} is outside (0, 10]",
@@ -134,6 +147,7 @@ class Search {
     sigma_ = db.report.sigma > 0.0 ? db.report.sigma : 1.0;
     prepare_lengths();
     prepare_envelope(input.onset_envelope);
+    prepare_onsets(input.onsets);
     prepare_nodes();
     prepare_cues(input.cues);
   }
@@ -143,7 +157,14 @@ class Search {
  private:
   void prepare_lengths();
   void prepare_envelope(const std::vector<float>& envelope);
+  void prepare_onsets(const std::vector<double>& onsets);
   void prepare_nodes();
+  // Stroke alignment kernel at speech frame `frame` (fractional), in [0, 1].
+  double onset_kernel(double frame) const {
+    const double x = frame * kOnsetKernelResolution;
+    const auto i = static_cast<std::size_t>(std::clamp(std::lround(x), 0l, static_cast<long>(onset_kernel_.size()) - 1));
+    return onset_kernel_[i];
+  }
   void prepare_cues(const std::vector<SemanticCue>& cues);
   SlotCost slot_cost(int node, int start, int length);
   double weighted(const SlotCost& c, int start, int length) const {
@@ -169,7 +190,12 @@ class Search {
   double silence_level_ = 0.0;
   bool any_sound_ = false;
   std::vector<std::array<double, kBins>> node_bins_;  // centred, unit norm (or zero: flat)
+  std::vector<double> onset_kernel_;         // kOnsetKernelResolution samples per speech frame
+  bool has_onsets_ = false;
+  std::vector<std::vector<double>> node_peaks_;  // per node: strength peak frames (node-local)
   std::vector<double> idle_cost_;
+  std::vector<std::array<double, kBins>> node_levels_;  // per node: strength bins / nodes' mean
+  double envelope_level_ = 1.0;            // mean envelope over the speech's sounding frames
   std::vector<Cue> cues_;  // sorted by time
   // Envelope bins of the slot [stamp_start_, + L) per length L (shared by all nodes).
   std::vector<int> envelope_stamp_;
@@ -223,22 +249,84 @@ void Search::prepare_envelope(const std::vector<float>& envelope) {
   const double mean = sum / speech_frames_;
   any_sound_ = mean > 0.0;
   silence_level_ = kSilenceFraction * mean;
+  // The mean over the frames that are not silent: what a node of average strength matches.
+  double sounding = 0.0;
+  int sounding_frames = 0;
+  for (int f = 0; f < speech_frames_; ++f)
+    if (envelope_[u(f)] >= silence_level_) {
+      sounding += envelope_[u(f)];
+      ++sounding_frames;
+    }
+  envelope_level_ = sounding_frames > 0 && sounding > 0.0 ? sounding / sounding_frames : 1.0;
   envelope_stamp_.assign(u(max_length_ + 1), -1);
   envelope_bins_.resize(u(max_length_ + 1));
   envelope_norm_.assign(u(max_length_ + 1), 0.0);
   envelope_mean_.assign(u(max_length_ + 1), 0.0);
 }
 
+void Search::prepare_onsets(const std::vector<double>& onsets) {
+  std::vector<double> sorted;
+  for (double t : onsets) {
+    if (!std::isfinite(t) || t < -kCueSlackSeconds || t > duration_ + kCueSlackSeconds)
+      fail("retrieval: onset at {} s is outside the speech [0, {}] s", t, duration_);
+    sorted.push_back(t);
+  }
+  std::sort(sorted.begin(), sorted.end());
+  has_onsets_ = !sorted.empty() && options_.beat_weight > 0.0;
+  if (!has_onsets_) return;
+  const std::size_t samples = u(speech_frames_ + max_length_ + 1) * kOnsetKernelResolution;
+  onset_kernel_.assign(samples, 0.0);
+  const double sigma = options_.beat_sigma_seconds;
+  for (std::size_t i = 0; i < samples; ++i) {
+    const double t = static_cast<double>(i) / (kOnsetKernelResolution * fps_);
+    const auto next = std::lower_bound(sorted.begin(), sorted.end(), t);
+    double d = std::numeric_limits<double>::infinity();
+    if (next != sorted.end()) d = *next - t;
+    if (next != sorted.begin()) d = std::min(d, t - *std::prev(next));
+    onset_kernel_[i] = std::exp(-0.5 * (d / sigma) * (d / sigma));
+  }
+}
+
 void Search::prepare_nodes() {
+  node_peaks_.resize(u(node_count_));
+  const int half = std::max(1, static_cast<int>(std::lround(kPeakHalfWindowSeconds * fps_)));
+  for (int n = 0; n < node_count_; ++n) {
+    const auto curve = db_.node_strength(n);
+    const int frames = static_cast<int>(curve.size());
+    double mean = 0.0, square = 0.0;
+    for (float v : curve) {
+      mean += v;
+      square += static_cast<double>(v) * v;
+    }
+    mean /= frames;
+    const double deviation = std::sqrt(std::max(0.0, square / frames - mean * mean));
+    for (int f = 0; f < frames; ++f) {
+      const float v = curve[u(f)];
+      if (v < mean + kPeakProminence * deviation) continue;
+      bool peak = true;
+      for (int g = std::max(0, f - half); g <= std::min(frames - 1, f + half) && peak; ++g)
+        peak = curve[u(g)] < v || (curve[u(g)] == v && g >= f);
+      if (peak) node_peaks_[u(n)].push_back(f);
+    }
+  }
   node_bins_.resize(u(node_count_));
   idle_cost_.resize(u(node_count_));
+  node_levels_.resize(u(node_count_));
   float strongest = 0.0f;
-  for (const MotionNode& node : db_.nodes) strongest = std::max(strongest, node.mean_strength);
+  double average = 0.0;
+  for (const MotionNode& node : db_.nodes) {
+    strongest = std::max(strongest, node.mean_strength);
+    average += node.mean_strength;
+  }
+  average /= node_count_;
   for (int n = 0; n < node_count_; ++n) {
     const auto curve = db_.node_strength(n);
     const std::vector<double> values(curve.begin(), curve.end());
     std::array<double, kBins>& bins = node_bins_[u(n)];
     bin_means(prefix_sums(values), values, 0.0, static_cast<double>(values.size()), bins);
+    node_levels_[u(n)] = bins;
+    if (average > 0.0)
+      for (double& b : node_levels_[u(n)]) b /= average;
     double mean = 0.0;
     const double norm = centre(bins, mean);
     for (double& b : bins) b = norm > kFlatCurveNorm ? b / norm : 0.0;
@@ -251,7 +339,6 @@ void Search::prepare_cues(const std::vector<SemanticCue>& cues) {
   std::array<bool, text::kSemanticKindCount> present{};
   for (const MotionNode& node : db_.nodes)
     if (node.kind && *node.kind != text::SemanticKind::clip) present[u(static_cast<int>(*node.kind))] = true;
-  constexpr double kCueSlackSeconds = 1e-6;
   for (std::size_t i = 0; i < cues.size(); ++i) {
     const SemanticCue& cue = cues[i];
     if (!std::isfinite(cue.stroke_time) || cue.stroke_time < -kCueSlackSeconds ||
@@ -321,7 +408,28 @@ SlotCost Search::slot_cost(int node, int start, int length) {
     for (std::size_t k = 0; k < kBins; ++k) dot += e[k] * m[k];
     correlation = dot / norm;
   }
-  cost.rhythm = (1.0 - correlation) / 2.0;
+  const double shape = (1.0 - correlation) / 2.0;
+  // Level: the node's strength (relative to the nodes' mean) against the slot's envelope
+  // (relative to the speech's sounding mean), bin by bin: loud stretches get strong motion,
+  // quiet ones calm motion, and the motion swells and ebbs with the voice.
+  const std::array<double, kBins>& e = envelope_bins_[u(length)];
+  const std::array<double, kBins>& m = node_levels_[u(node)];
+  double squares = 0.0;
+  for (std::size_t k = 0; k < kBins; ++k) {
+    const double d = m[k] - (e[k] + envelope_mean_[u(length)]) / envelope_level_;
+    squares += d * d;
+  }
+  const double level = std::min(1.0, std::sqrt(squares / kBins) / kLevelScale);
+  cost.rhythm = (1.0 - options_.level_weight) * shape + options_.level_weight * level;
+  if (has_onsets_) {
+    // Strokes on onsets: the node's peaks, warped into the slot.
+    const std::vector<double>& peaks = node_peaks_[u(node)];
+    double aligned = 0.0;
+    const double scale = static_cast<double>(length) / n.frame_count();
+    for (double peak : peaks) aligned += onset_kernel(start + peak * scale);
+    const double beat = peaks.empty() ? 1.0 : 1.0 - aligned / static_cast<double>(peaks.size());
+    cost.rhythm = (1.0 - options_.beat_weight) * cost.rhythm + options_.beat_weight * beat;
+  }
   return cost;
 }
 

@@ -17,6 +17,7 @@
 #include "orate/motion/bvh.hpp"
 #include "orate/pipeline/analyze.hpp"
 #include "orate/pipeline/animate.hpp"
+#include "orate/pipeline/body_eval.hpp"
 #include "orate/speech/tts.hpp"
 
 namespace fs = std::filesystem;
@@ -33,6 +34,8 @@ constexpr double kKeptMotionWarning = 0.25;
 
 // Text files are read up to this size; synthesis itself takes at most speech::kMaxTextBytes.
 constexpr std::size_t kMaxTextFileBytes = 16 * 1024 * 1024;
+// Performance JSON files are read up to this size (an hour at 30 fps is about 200 MB).
+constexpr std::size_t kMaxPerformanceBytes = std::size_t{1} << 30;
 
 struct TextInput {
   std::string text;
@@ -310,6 +313,23 @@ int main(int argc, char** argv) {
   auto* db_info_cmd = motion_db->add_subcommand("info", "what a motion database holds");
   db_info_cmd->add_option("DB", db_input, "a database written by orate motion-db build")->required();
 
+  // orate eval body MOTION.bvh --audio SPEECH [--performance perf.json] [--other other.bvh]
+  auto* eval = app.add_subcommand("eval", "measure animation quality");
+  eval->require_subcommand(1);
+  std::string eval_motion, eval_performance, eval_other, eval_report;
+  auto* eval_body = eval->add_subcommand(
+      "body", "rhythm alignment, foot skating (+ roughness, semantic coverage, diversity) of "
+              "body motion against its speech (docs/body-eval.md)");
+  eval_body->add_option("MOTION", eval_motion, "the motion: a .bvh file (orate's or real mocap)")
+      ->required();
+  eval_body->add_option("--audio", o.audio, "the speech it was made for")->required();
+  eval_body->add_option("--performance", eval_performance,
+                        "the performance JSON orate animate wrote with it: adds transition "
+                        "roughness and semantic coverage");
+  eval_body->add_option("--other", eval_other,
+                        "the same input animated with another seed (.bvh): adds diversity");
+  eval_body->add_option("-o,--output", eval_report, "also write the figures as JSON");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -382,6 +402,26 @@ int main(int argc, char** argv) {
         request.body.retrieval.temperature = o.temperature;
       }
       write_performance(o.outputs, pipeline::animate(request), json);
+    } else if (eval_body->parsed()) {
+      if (!eval_report.empty()) check_outputs({eval_report}, {".json"}, "eval body");
+      pipeline::BodyEvalInput input;
+      input.motion = motion::read_bvh(eval_motion);
+      const auto speech = audio::load_audio(o.audio);
+      audio::FeatureOptions features;
+      features.fps = o.fps;
+      input.speech = pipeline::speech_rhythm(audio::extract_features(speech, features),
+                                             speech.duration());
+      if (!eval_performance.empty()) {
+        const auto text = read_text_file(eval_performance, kMaxPerformanceBytes);
+        const auto performance = nlohmann::json::parse(text, nullptr, false);
+        if (performance.is_discarded()) fail("{}: not valid JSON", eval_performance);
+        input.plan = pipeline::read_body_plan(performance, eval_performance);
+      }
+      if (!eval_other.empty()) input.other = motion::read_bvh(eval_other);
+      const auto report = pipeline::evaluate_body(input);
+      if (!quiet) std::cout << pipeline::format_report(report);
+      if (!eval_report.empty())
+        write_text_file(eval_report, pipeline::to_json(report).dump(2) + "\n");
     } else if (analyze->parsed()) {
       check_outputs(o.outputs, {".json", ".wav"}, "analyze");
       if (!o.text.given && o.audio.empty()) fail("analyze: give --text, --text-file or --audio");

@@ -9,8 +9,8 @@
 namespace orate::pipeline {
 namespace {
 
-constexpr double kOnsetPercentile = 0.95;
-constexpr double kOnsetCap = 2.0;
+constexpr double kLoudnessPercentile = 0.95;
+constexpr double kLoudnessCap = 2.0;
 constexpr double kAccentSigmaSeconds = 0.06;
 constexpr double kSmoothingSeconds = 0.1;
 constexpr double kSilenceDecibels = 40.0;
@@ -63,15 +63,15 @@ std::vector<float> speech_envelope(const audio::Features& features, double frame
   std::vector<float> envelope(u(frames), 0.0f);
   if (features.frame_count == 0) return envelope;
 
-  const double onset_scale = percentile(features.onset_strength, kOnsetPercentile);
+  const double loudness_scale = percentile(features.rms, kLoudnessPercentile);
   float loudest = 0.0f;
   for (float r : features.rms) loudest = std::max(loudest, r);
   const double gate = loudest * std::pow(10.0, -kSilenceDecibels / 20.0);
   for (int f = 0; f < frames; ++f) {
     const double t = f / frame_rate;
     double value = 0.0;
-    if (onset_scale > 0.0)
-      value = std::min(kOnsetCap, sample(features.onset_strength, features, t) / onset_scale);
+    if (loudness_scale > 0.0)
+      value = std::min(kLoudnessCap, sample(features.rms, features, t) / loudness_scale);
     for (const auto& accent : features.accents) {
       const double d = (t - accent.time) / kAccentSigmaSeconds;
       if (std::abs(d) < 4.0) value += accent.strength * std::exp(-0.5 * d * d);
@@ -111,6 +111,8 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
   if (input.duration_seconds <= 0.0) fail("body: the speech is empty");
   input.cues = semantic_cues(analysis, &out.cue_tags);
   input.onset_envelope = speech_envelope(analysis.features, db.frame_rate, input.duration_seconds);
+  for (double t : analysis.features.onsets)
+    if (t >= 0.0 && t <= input.duration_seconds) input.onsets.push_back(t);
   out.cues = input.cues;
   out.plan = body::retrieve_motion(db, input, options.retrieval);
   body::SynthesisOptions synthesis = options.synthesis;

@@ -167,7 +167,7 @@ TEST_F(Retrieval, SpeechShorterThanAnyNodeGetsOneTrimmedNode) {
   EXPECT_LT(p.node_frames, db_->nodes[static_cast<std::size_t>(p.node)].frame_count());
   EXPECT_NEAR(p.node_frames / db_->frame_rate * p.warp, seconds, 1.0 / db_->frame_rate);
   // Even a single frame of speech.
-  expect_valid(*db_, retrieve_motion(*db_, {0.01, {}, {}}), 0.01);
+  expect_valid(*db_, retrieve_motion(*db_, {0.01, {}, {}, {}}), 0.01);
 }
 
 TEST_F(Retrieval, SilenceGetsCalmMotion) {
@@ -189,12 +189,65 @@ TEST_F(Retrieval, SilenceGetsCalmMotion) {
   EXPECT_GE(silent_slots, 1);
 }
 
+// Strength peaks of a planned node's motion, in speech seconds (local maxima within +-3 frames).
+std::vector<double> planned_peaks(const MotionDatabase& db, const PlannedNode& p) {
+  std::vector<double> peaks;
+  const auto curve = db.node_strength(p.node);
+  const int frames = static_cast<int>(curve.size());
+  for (int f = 3; f < frames - 3; ++f) {
+    bool peak = true;
+    for (int g = f - 3; g <= f + 3 && peak; ++g) peak = g == f || curve[static_cast<std::size_t>(g)] < curve[static_cast<std::size_t>(f)];
+    if (peak) peaks.push_back(p.start_seconds + f * p.warp / db.frame_rate);
+  }
+  return peaks;
+}
+
+TEST_F(Retrieval, OnsetsDrawTheStrokes) {
+  // Onsets at irregular times: with them the strokes (strength peaks) land nearer to an onset
+  // than without them.
+  const double seconds = 30.0;
+  RetrievalInput input = speech(seconds);
+  std::fill(input.onset_envelope.begin(), input.onset_envelope.end(), 1.0f);
+  for (double t = 0.3; t < seconds; t += 0.45 + 0.35 * std::sin(t * 1.7)) input.onsets.push_back(t);
+  const auto mean_distance = [&](const RetrievalPlan& plan) {
+    double sum = 0.0;
+    int count = 0;
+    for (const PlannedNode& p : plan.nodes)
+      for (double peak : planned_peaks(*db_, p)) {
+        double best = 1e9;
+        for (double onset : input.onsets) best = std::min(best, std::abs(onset - peak));
+        sum += best;
+        ++count;
+      }
+    return count ? sum / count : 1e9;
+  };
+  RetrievalOptions without;
+  without.beat_weight = 0.0;
+  const double aligned = mean_distance(retrieve_motion(*db_, input));
+  const double unaligned = mean_distance(retrieve_motion(*db_, input, without));
+  std::printf("mean stroke-to-onset distance: %.3f s with onsets, %.3f s without\n", aligned,
+              unaligned);
+  EXPECT_LT(aligned, 0.8 * unaligned);
+  expect_valid(*db_, retrieve_motion(*db_, input), seconds);
+
+  RetrievalInput outside = input;
+  outside.onsets.push_back(seconds + 1.0);
+  EXPECT_THAT(test::error_of([&] { retrieve_motion(*db_, outside); }),
+              HasSubstr("outside the speech"));
+  RetrievalOptions bad;
+  bad.beat_weight = 2.0;
+  EXPECT_THAT(test::error_of([&] { retrieve_motion(*db_, input, bad); }), HasSubstr("beat_weight"));
+  bad = {};
+  bad.level_weight = -1.0;
+  EXPECT_THAT(test::error_of([&] { retrieve_motion(*db_, input, bad); }), HasSubstr("level_weight"));
+}
+
 TEST_F(Retrieval, BadInputsAreClearErrors) {
-  EXPECT_THAT(test::error_of([] { retrieve_motion(MotionDatabase{}, {5.0, {}, {}}); }),
+  EXPECT_THAT(test::error_of([] { retrieve_motion(MotionDatabase{}, {5.0, {}, {}, {}}); }),
               HasSubstr("the motion database has no nodes"));
-  EXPECT_THAT(test::error_of([] { retrieve_motion(*db_, {0.0, {}, {}}); }),
+  EXPECT_THAT(test::error_of([] { retrieve_motion(*db_, {0.0, {}, {}, {}}); }),
               HasSubstr("speech duration 0 s is not positive"));
-  EXPECT_THAT(test::error_of([] { retrieve_motion(*db_, {-1.0, {}, {}}); }), HasSubstr("not positive"));
+  EXPECT_THAT(test::error_of([] { retrieve_motion(*db_, {-1.0, {}, {}, {}}); }), HasSubstr("not positive"));
   EXPECT_THAT(test::error_of([] {
                 RetrievalInput input = speech(5.0);
                 input.onset_envelope.resize(100);

@@ -184,7 +184,7 @@ if [[ -d "$data/mocap/bandai/dataset-2" ]]; then
   rm -f gestures.omdb
   expect_ok "motion-db build annotated" "$orate" -q motion-db build "$data/mocap/bandai/dataset-2" \
     --annotations "$source_dir/tests/data/motion-db/bandai.annotations.json" --connect -o gestures.omdb
-  expect_ok "animate body" "$orate" animate --motion-db gestures.omdb --seed 3 -o body.bvh -o body.json \
+  expect_ok "animate body" "$orate" animate --motion-db gestures.omdb --seed 3 -o body.bvh -o body.json -o body.wav \
     --text "Hello everyone! We have waited for this meeting for a very long time, and there is a lot to talk about. So now, please put your hands up."
   python3 - <<'PY' || bad "animate body outputs"
 import json
@@ -202,7 +202,19 @@ strokes = {s["kind"]: s["stroke"] for s in p["semantic"]}
 assert all(abs(n["stroke"] - strokes[n["kind"]]) < 0.3 for n in nodes if n["kind"] in performed), nodes
 PY
   expect_error "animate missing database" "absent.omdb" "$orate" animate --text hi --motion-db absent.omdb -o b.bvh
-  rm -f gestures.omdb body.bvh body.json
+  expect_ok "animate body other seed" "$orate" animate --motion-db gestures.omdb --seed 4 -o other.bvh \
+    --text "Hello everyone! We have waited for this meeting for a very long time, and there is a lot to talk about. So now, please put your hands up."
+  expect_ok "eval body" "$orate" eval body body.bvh --audio body.wav --performance body.json --other other.bvh -o report.json
+  for line in "strokes (strength maxima)" "foot skating" "transition roughness" "semantic coverage: 1.00" "diversity"; do
+    grep -q "$line" out.log && ok || bad "eval body: no '$line' in $(cat out.log)"
+  done
+  python3 -c "import json; r = json.load(open('report.json')); assert r['semantic_coverage']['tags'] == 2, r" \
+    || bad "eval body JSON"
+  expect_error "eval body without plan" "no \"body\" object" "$orate" eval body body.bvh --audio body.wav --performance perf.json
+  expect_error "eval body wrong audio" "the motion lasts" "$orate" eval body body.bvh --audio hello.wav
+  echo "HIERARCHY" > fake.bvh
+  expect_error "eval body bad bvh" "fake.bvh" "$orate" eval body fake.bvh --audio body.wav
+  rm -f gestures.omdb body.bvh body.json body.wav other.bvh report.json fake.bvh
 fi
 mkdir -p no_bvh
 expect_error "motion-db empty dir" "no .bvh files" "$orate" motion-db build no_bvh -o e.omdb

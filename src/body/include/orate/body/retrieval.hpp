@@ -20,10 +20,14 @@
 // sigma, and C_p is lambda_s * C_s for a slot holding semantic cues (C_s: stroke-time mismatch in
 // units of stroke_tolerance_seconds per cue; a cue the slot's node does not perform costs
 // kMissedCueCost, except a fallback cue in a semantic node's slot, which costs nothing) and
-// lambda_r * C_r * slot seconds otherwise (C_r = (1 - correlation) / 2, in [0, 1], between the
-// node's motion-strength curve and the onset envelope over the slot, both resampled to
-// kRhythmBins bins; in a silent slot the node's mean strength relative to the database's
-// strongest node, so silence gets idle motion).
+// lambda_r * C_r * slot seconds otherwise. C_r in [0, 1] mixes three terms, over the node's
+// motion-strength curve and the envelope, both resampled to kRhythmBins bins over the slot:
+// shape (1 - correlation) / 2; level, the RMS difference of the node's curve relative to the
+// nodes' mean strength and the envelope relative to the speech's sounding mean (over
+// kLevelScale, capped at 1), weighted level_weight against shape; and, with onsets, beat_weight
+// of (1 - mean over the node's strength peaks of exp(-d^2 / 2 beat_sigma^2)), d from the warped
+// peak to the nearest onset. In a silent slot C_r is the node's mean strength relative to the
+// database's strongest node, so silence gets idle motion.
 // A seed adds Gumbel noise (scaled by `temperature`) to every candidate slot's cost: the same
 // seed gives the same plan, another seed another near-optimal one. The body module does not
 // depend on audio: the caller computes the envelope (onset strength with accents) itself.
@@ -41,9 +45,13 @@ namespace orate::body {
 
 // Bins both curves are resampled to before the rhythm correlation.
 inline constexpr int kRhythmBins = 16;
-// C_s of a cue in a slot whose node performs another kind (per cue): worse than a stroke
-// 1.5 s off (at the default tolerance), so cues are missed only when they crowd each other.
-inline constexpr double kMissedCueCost = 5.0;
+// Level cost: an RMS difference of this much between a node's relative strength and the slot's
+// relative envelope costs 1.
+inline constexpr double kLevelScale = 1.5;
+// C_s of a cue in a slot whose node performs another kind (per cue): worse than a stroke 3 s
+// off (at the default tolerance) or a rough join, so cues are missed only when they crowd each
+// other.
+inline constexpr double kMissedCueCost = 10.0;
 // C_s of a semantic node in a slot with no cue of its kind (a gesture nobody asked for).
 inline constexpr double kUnrequestedGestureCost = 2.0;
 // Cost per fully trimmed slot when the last node runs past the speech's end (prorated).
@@ -66,6 +74,9 @@ struct RetrievalInput {
   // Onset envelope of the speech, one value per frame at the database frame rate (>= 0, any
   // scale). Empty: no rhythm information (every slot counts as silent).
   std::vector<float> onset_envelope;
+  // Speech onset times (seconds, within [0, duration], any order) that the motion's strokes
+  // should land on. Empty: rhythm from the envelope alone.
+  std::vector<double> onsets;
 };
 
 struct RetrievalOptions {
@@ -73,8 +84,8 @@ struct RetrievalOptions {
   double lambda_t = 1.0;
   // Weight of the semantic cost; [0, 100]. Default 1.
   double lambda_s = 1.0;
-  // Weight of the rhythm cost; [0, 100]. Default 1.
-  double lambda_r = 1.0;
+  // Weight of the rhythm cost; [0, 100]. Default 3.
+  double lambda_r = 3.0;
   // Seed of the Gumbel noise; any value. Default 0.
   std::uint64_t seed = 0;
   // Diversity temperature: scale of the (centred) Gumbel noise added to each candidate slot's
@@ -89,6 +100,18 @@ struct RetrievalOptions {
   int warp_steps = 5;
   // Stroke-time mismatch that costs 1 (C_s is linear in the mismatch); (0, 10] s. Default 0.3.
   double stroke_tolerance_seconds = 0.3;
+  // Share of the rhythm cost that is stroke alignment (the node's strength peaks, warped into
+  // the slot, against the speech onsets) rather than envelope correlation; [0, 1]. Used only
+  // with onsets. Default 0.5.
+  double beat_weight = 0.5;
+  // Share of the remaining (envelope) rhythm cost that is level matching (the node's strength
+  // curve relative to the nodes' mean against the slot's envelope relative to the speech's
+  // sounding mean, RMS difference over the bins) rather than shape correlation; [0, 1].
+  // Default 0.9.
+  double level_weight = 0.9;
+  // Width of the stroke-alignment kernel exp(-d^2 / 2 sigma^2), d the distance of a stroke to
+  // the nearest onset; (0, 1] s. Default 0.1.
+  double beat_sigma_seconds = 0.1;
 };
 
 // One slot of the plan: a database node played time-warped over [start_seconds, end_seconds).

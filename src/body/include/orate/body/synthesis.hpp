@@ -48,8 +48,8 @@ struct SynthesisOptions {
   // Default 0.05.
   double contact_height = 0.05;
   // Contact: foot speed (world, horizontal and vertical), leg lengths per second; [0, 10].
-  // Default 0.3.
-  double contact_speed = 0.3;
+  // Default 0.6 (0.3 let the feet slide 2-3 cm/s at joins on ZEGGS + Bandai: benchmarks.md).
+  double contact_speed = 0.6;
   // Contact: shortest contact kept and shortest gap between two contacts kept, seconds; [0, 2].
   // Default 0.1.
   double contact_min_seconds = 0.1;

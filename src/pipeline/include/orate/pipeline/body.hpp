@@ -12,7 +12,8 @@
 // - meaning: every timed semantic tag of the text becomes a cue whose stroke is the tag's stroke
 //   time (the keyword's stressed vowel); a kind the database lacks is performed as a beat gesture
 //   (retrieval warns and lists it in plan.fallback_cues);
-// - rhythm: speech_envelope() of the audio features at the database frame rate.
+// - rhythm: speech_envelope() of the audio features at the database frame rate, and the speech
+//   onsets, where strokes should land.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -55,11 +56,12 @@ struct BodyPerformance {
 };
 
 // Rhythm envelope of speech for retrieval, one value per frame at `frame_rate` over
-// round(duration * frame_rate) frames: the spectral-flux onset strength (normalised by its 95th
-// percentile, capped at 2) plus a 60 ms Gaussian bump per prosodic accent scaled by its strength,
-// smoothed over 0.1 s and gated to zero where the frame's RMS is more than 40 dB below the
-// loudest frame's (silence), so that pauses get idle motion. Throws orate::Error on a
-// non-positive frame rate or duration.
+// round(duration * frame_rate) frames: the RMS loudness (normalised by its 95th percentile,
+// capped at 2) plus a 60 ms Gaussian bump per prosodic accent scaled by its strength, smoothed
+// over 0.1 s and gated to zero where the frame's RMS is more than 40 dB below the loudest
+// frame's (silence), so that pauses get idle motion. (Spectral-flux onset strength instead of
+// loudness matched the motion's strength worse: docs/benchmarks.md, "Body acceptance".) Throws
+// orate::Error on a non-positive frame rate or duration.
 std::vector<float> speech_envelope(const audio::Features& features, double frame_rate,
                                    double duration);
 

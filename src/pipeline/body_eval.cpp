@@ -1,0 +1,188 @@
+// `orate eval body`: the body metrics on a clip, its speech and optionally its plan.
+#include "orate/pipeline/body_eval.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "orate/core/error.hpp"
+#include "orate/motion/bone_map.hpp"
+#include "orate/text/tags.hpp"
+
+namespace orate::pipeline {
+namespace {
+
+double number(const nlohmann::json& object, const char* key, const std::string& where) {
+  const auto it = object.find(key);
+  if (it == object.end() || !it->is_number() || !std::isfinite(it->get<double>()))
+    fail("{} has no numeric \"{}\"", where, key);
+  return it->get<double>();
+}
+
+std::string string_field(const nlohmann::json& object, const char* key, const std::string& where) {
+  const auto it = object.find(key);
+  if (it == object.end() || !it->is_string())
+    fail("{} has no string \"{}\"", where, key);
+  return it->get<std::string>();
+}
+
+double rounded(double x, double scale = 1e3) { return std::round(x * scale) / scale; }
+
+}  // namespace
+
+body::SpeechRhythm speech_rhythm(const audio::Features& features, double duration) {
+  body::SpeechRhythm speech;
+  speech.duration = duration;
+  for (double t : features.onsets)
+    if (t >= 0.0 && t <= duration) speech.onsets.push_back(t);
+  speech.envelope = features.rms;
+  speech.envelope_rate = features.fps;
+  return speech;
+}
+
+BodyPlanSummary read_body_plan(const nlohmann::json& performance, const std::string& source) {
+  if (!performance.is_object() || !performance.contains("body") ||
+      !performance["body"].is_object())
+    fail("{}: not a performance with body motion (no \"body\" object; made with orate animate "
+         "--motion-db?)", source);
+  const auto& plan = performance["body"]["plan"];
+  if (!plan.is_object() || !plan.contains("nodes") || !plan["nodes"].is_array())
+    fail("{}: body.plan has no \"nodes\" array", source);
+  BodyPlanSummary summary;
+  const auto& nodes = plan["nodes"];
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const std::string where = fmt::format("{}: body.plan.nodes[{}]", source, i);
+    const auto& node = nodes[i];
+    if (!node.is_object()) fail("{} is not an object", where);
+    const double start = number(node, "start", where);
+    if (i > 0) summary.joins.push_back(start);
+    const std::string kind = string_field(node, "kind", where);
+    if (kind == "beat") continue;
+    const auto semantic = text::semantic_kind_named(kind);
+    if (!semantic) fail("{} has unknown kind '{}'", where, kind);
+    summary.gestures.push_back({*semantic, number(node, "stroke", where)});
+  }
+  std::vector<bool> fallback;
+  if (plan.contains("beat_fallback") && plan["beat_fallback"].is_array())
+    for (const auto& index : plan["beat_fallback"]) {
+      if (!index.is_number_unsigned()) fail("{}: body.plan.beat_fallback holds a non-index", source);
+      const auto i = index.get<std::size_t>();
+      if (fallback.size() <= i) fallback.resize(i + 1, false);
+      fallback[i] = true;
+    }
+  if (performance.contains("semantic") && performance["semantic"].is_array()) {
+    const auto& semantic = performance["semantic"];
+    for (std::size_t i = 0; i < semantic.size(); ++i) {
+      if (i < fallback.size() && fallback[i]) {
+        ++summary.fallback_tags;
+        continue;
+      }
+      const std::string where = fmt::format("{}: semantic[{}]", source, i);
+      const auto& tag = semantic[i];
+      if (!tag.is_object()) fail("{} is not an object", where);
+      if (tag.contains("timed") && tag["timed"] == false) continue;
+      const std::string kind = string_field(tag, "kind", where);
+      const auto parsed = text::semantic_kind_named(kind);
+      if (!parsed) fail("{} has unknown kind '{}'", where, kind);
+      body::SemanticCue cue;
+      cue.kind = *parsed;
+      cue.stroke_time = number(tag, "stroke", where);
+      summary.tags.push_back(cue);
+    }
+  }
+  return summary;
+}
+
+BodyEvalReport evaluate_body(const BodyEvalInput& input) {
+  const motion::BoneMap bones = motion::map_bones(input.motion.skeleton);
+  BodyEvalReport report;
+  report.frames = input.motion.frame_count();
+  report.fps = input.motion.frame_rate;
+  report.duration = input.motion.duration();
+  report.rhythm = body::rhythm_alignment(input.motion, bones, input.speech, input.options);
+  report.skating = body::foot_skating(input.motion, bones, input.options);
+  if (input.plan) {
+    report.roughness = body::transition_roughness(input.motion, bones, input.plan->joins, input.options);
+    report.coverage = body::semantic_coverage(input.plan->tags, input.plan->gestures, input.options);
+    report.fallback_tags = input.plan->fallback_tags;
+  }
+  if (input.other) report.diversity = body::diversity(input.motion, *input.other, bones, input.options);
+  return report;
+}
+
+std::string format_report(const BodyEvalReport& r) {
+  std::string out = fmt::format("motion: {} frames at {:g} fps ({:.2f} s)\n", r.frames, r.fps, r.duration);
+  const auto beats = [](const char* name, const body::BeatAlignment& b) {
+    return fmt::format("{}: {} beats, alignment {:.3f} (over onsets {:.3f}), shifted {:.3f} +- {:.3f}, "
+                       "z {:.2f}\n", name, b.beat_times.size(), b.score, b.score_over_onsets,
+                       b.shifted_mean, b.shifted_std, b.z_score);
+  };
+  out += fmt::format("speech: {} onsets\n", r.rhythm.speech_onsets);
+  out += beats("strokes (strength maxima)", r.rhythm.maxima);
+  out += beats("holds (strength minima)", r.rhythm.minima);
+  out += fmt::format("envelope correlation: {:.3f} at lag 0, {:.3f} at {:+.3f} s (+: motion follows)\n",
+                     r.rhythm.envelope_correlation_at_zero, r.rhythm.envelope_correlation,
+                     r.rhythm.best_lag_seconds);
+  out += fmt::format("foot skating: {:.2f} cm/s mean, {:.2f} cm/s p95, feet in contact {:.1f}%\n",
+                     r.skating.mean_speed_cm_per_s, r.skating.p95_speed_cm_per_s,
+                     100.0 * r.skating.contact_fraction);
+  if (r.roughness)
+    out += fmt::format("transition roughness: {:.2f} (peak join jerk / in-clip p99; mean per join "
+                       "{:.2f}, {} joins)\n", r.roughness->roughness, r.roughness->mean_join_ratio,
+                       r.roughness->joins);
+  if (r.coverage)
+    out += fmt::format("semantic coverage: {:.2f} ({} of {} tags; {} more of kinds the database "
+                       "lacks)\n", r.coverage->fraction, r.coverage->covered, r.coverage->tags,
+                       r.fallback_tags);
+  if (r.diversity)
+    out += fmt::format("diversity: {:.2f} cm ({:.3f} leg lengths) mean joint distance\n",
+                       r.diversity->mean_distance_cm, r.diversity->mean_distance_leg_lengths);
+  return out;
+}
+
+nlohmann::ordered_json to_json(const BodyEvalReport& r) {
+  nlohmann::ordered_json j;
+  j["duration"] = rounded(r.duration, 1e6);
+  j["frames"] = r.frames;
+  j["fps"] = r.fps;
+  const auto beats = [](const body::BeatAlignment& b) {
+    nlohmann::ordered_json o;
+    o["beats"] = b.beat_times.size();
+    o["alignment"] = rounded(b.score);
+    o["alignment_over_onsets"] = rounded(b.score_over_onsets);
+    o["shifted_mean"] = rounded(b.shifted_mean);
+    o["shifted_std"] = rounded(b.shifted_std);
+    o["z_score"] = rounded(b.z_score);
+    return o;
+  };
+  auto& rhythm = j["rhythm"];
+  rhythm["speech_onsets"] = r.rhythm.speech_onsets;
+  rhythm["maxima"] = beats(r.rhythm.maxima);
+  rhythm["minima"] = beats(r.rhythm.minima);
+  rhythm["envelope_correlation_at_zero"] = rounded(r.rhythm.envelope_correlation_at_zero);
+  rhythm["envelope_correlation"] = rounded(r.rhythm.envelope_correlation);
+  rhythm["best_lag_seconds"] = rounded(r.rhythm.best_lag_seconds);
+  auto& skating = j["foot_skating"];
+  skating["mean_cm_per_s"] = rounded(r.skating.mean_speed_cm_per_s);
+  skating["p95_cm_per_s"] = rounded(r.skating.p95_speed_cm_per_s);
+  skating["contact_fraction"] = rounded(r.skating.contact_fraction);
+  if (r.roughness) {
+    j["roughness"]["value"] = rounded(r.roughness->roughness);
+    j["roughness"]["mean_join_ratio"] = rounded(r.roughness->mean_join_ratio);
+    j["roughness"]["joins"] = r.roughness->joins;
+  }
+  if (r.coverage) {
+    j["semantic_coverage"]["fraction"] = rounded(r.coverage->fraction);
+    j["semantic_coverage"]["covered"] = r.coverage->covered;
+    j["semantic_coverage"]["tags"] = r.coverage->tags;
+    j["semantic_coverage"]["tags_without_gesture_kind"] = r.fallback_tags;
+  }
+  if (r.diversity) {
+    j["diversity"]["mean_distance_cm"] = rounded(r.diversity->mean_distance_cm);
+    j["diversity"]["mean_distance_leg_lengths"] = rounded(r.diversity->mean_distance_leg_lengths, 1e4);
+  }
+  return j;
+}
+
+}  // namespace orate::pipeline
