@@ -42,6 +42,7 @@ struct Settings {
   int seeds = 3;
   body::RetrievalOptions retrieval;
   body::SynthesisOptions synthesis;
+  body::SegmentationOptions segmentation;
 };
 
 struct Row {
@@ -129,13 +130,14 @@ void print_rows(const std::vector<Row>& rows) {
 }
 
 // Evaluation of a synthesised plan's clip against `speech`, with its joins (no text: no tags).
-pipeline::BodyEvalReport evaluate(const motion::Clip& clip, const body::RetrievalPlan& plan,
+pipeline::BodyEvalReport evaluate(const body::MotionDatabase& db, const motion::Clip& clip,
+                                  const body::RetrievalPlan& plan,
                                   const body::SpeechRhythm& speech,
                                   const motion::Clip* other = nullptr) {
   pipeline::BodyEvalInput input;
   input.motion = clip;
   input.speech = speech;
-  input.plan = pipeline::BodyPlanSummary{body::join_times(plan), {}, 0, {}};
+  input.plan = pipeline::BodyPlanSummary{body::join_times(db, plan), {}, 0, {}};
   if (other) input.other = *other;
   return pipeline::evaluate_body(input);
 }
@@ -158,6 +160,7 @@ void rhythm_half_against_half(const Settings& settings) {
     body::BuildOptions build;
     build.annotations = settings.annotations;
     build.skeleton_source = "zeggs_half";
+    build.segmentation = settings.segmentation;
     const body::MotionDatabase db = body::build_motion_database(dir, build);
     fs::remove_all(dir);
 
@@ -191,10 +194,11 @@ void rhythm_half_against_half(const Settings& settings) {
     for (int seed = 0; seed < settings.seeds; ++seed) {
       const auto s = static_cast<std::size_t>(seed);
       const motion::Clip* other = settings.seeds > 1 ? &clips[(s + 1) % clips.size()] : nullptr;
-      rows[1].reports.push_back(evaluate(clips[s], plans[s], rhythm, other));
-      rows[2].reports.push_back(evaluate(clips[s], plans[s], reversed));
+      rows[1].reports.push_back(evaluate(db, clips[s], plans[s], rhythm, other));
+      rows[2].reports.push_back(evaluate(db, clips[s], plans[s], reversed));
       const auto walk = random_walk(db, duration, 1000 + s);
-      rows[3].reports.push_back(evaluate(body::synthesize_motion(db, walk, settings.synthesis), walk, rhythm));
+      rows[3].reports.push_back(
+          evaluate(db, body::synthesize_motion(db, walk, settings.synthesis), walk, rhythm));
     }
     std::fprintf(stderr, "half %d: database of %zu nodes, %.1f s of test speech\n", test,
                  db.nodes.size(), duration);
@@ -284,6 +288,9 @@ int main(int argc, char** argv) {
     else if (arg == "--level-weight" && has_value) settings.retrieval.level_weight = std::atof(argv[++i]);
     else if (arg == "--contact-speed" && has_value) settings.synthesis.contact_speed = std::atof(argv[++i]);
     else if (arg == "--contact-height" && has_value) settings.synthesis.contact_height = std::atof(argv[++i]);
+    else if (arg == "--min-node" && has_value) settings.segmentation.min_node_seconds = std::atof(argv[++i]);
+    else if (arg == "--max-node" && has_value) settings.segmentation.max_node_seconds = std::atof(argv[++i]);
+    else if (arg == "--blend" && has_value) settings.synthesis.blend_seconds = std::atof(argv[++i]);
     else if (arg == "--temperature" && has_value) settings.retrieval.temperature = std::atof(argv[++i]);
     else {
       std::fprintf(stderr, "usage: eval_body [--data DIR] [--seeds N] [--lambda-r X] [--lambda-t X] "

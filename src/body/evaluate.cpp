@@ -369,9 +369,20 @@ std::vector<PerformedGesture> performed_gestures(const MotionDatabase& db,
   return out;
 }
 
-std::vector<double> join_times(const RetrievalPlan& plan) {
+std::vector<double> join_times(const MotionDatabase& db, const RetrievalPlan& plan) {
   std::vector<double> joins;
-  for (std::size_t i = 1; i < plan.nodes.size(); ++i) joins.push_back(plan.nodes[i].start_seconds);
+  for (std::size_t i = 1; i < plan.nodes.size(); ++i) {
+    const PlannedNode& before = plan.nodes[i - 1];
+    const PlannedNode& now = plan.nodes[i];
+    if (before.node < 0 || now.node < 0 || before.node >= static_cast<int>(db.nodes.size()) ||
+        now.node >= static_cast<int>(db.nodes.size()))
+      fail("body evaluation: planned node {} is outside the database ({} nodes)",
+           std::max(before.node, now.node), db.nodes.size());
+    const MotionNode& a = db.nodes[static_cast<std::size_t>(before.node)];
+    const MotionNode& b = db.nodes[static_cast<std::size_t>(now.node)];
+    const bool continues = a.take == b.take && a.first_frame + before.node_frames == b.first_frame;
+    if (!continues) joins.push_back(now.start_seconds);
+  }
   return joins;
 }
 

@@ -26,6 +26,7 @@ constexpr int kOnsetKernelResolution = 4;
 // node's mean strength by this fraction of its standard deviation.
 constexpr double kPeakHalfWindowSeconds = 0.1;
 constexpr double kPeakProminence = 0.3;
+constexpr double kPeakSmoothingSeconds = 0.1;
 
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
 
@@ -290,9 +291,19 @@ void Search::prepare_onsets(const std::vector<double>& onsets) {
 void Search::prepare_nodes() {
   node_peaks_.resize(u(node_count_));
   const int half = std::max(1, static_cast<int>(std::lround(kPeakHalfWindowSeconds * fps_)));
+  const int smooth = static_cast<int>(std::lround(kPeakSmoothingSeconds * fps_ / 2));
   for (int n = 0; n < node_count_; ++n) {
-    const auto curve = db_.node_strength(n);
-    const int frames = static_cast<int>(curve.size());
+    // Peaks of the strength smoothed over about 0.1 s, as the evaluation finds strokes.
+    const auto raw = db_.node_strength(n);
+    const int frames = static_cast<int>(raw.size());
+    std::vector<float> curve(raw.size());
+    for (int f = 0; f < frames; ++f) {
+      double sum = 0.0;
+      int count = 0;
+      for (int g = std::max(0, f - smooth); g <= std::min(frames - 1, f + smooth); ++g, ++count)
+        sum += raw[u(g)];
+      curve[u(f)] = static_cast<float>(sum / count);
+    }
     double mean = 0.0, square = 0.0;
     for (float v : curve) {
       mean += v;

@@ -97,11 +97,13 @@ Pose extrapolate(const Pose& before, const Pose& last) {
   return next;
 }
 
-// 0 at k = 0, rising smoothly to 1 at k = frames (> 0) and after.
+// 0 at k = 0, rising smoothly to 1 at k = frames (> 0) and after: the quintic smootherstep,
+// whose first and second derivatives vanish at both ends, so a blend adds no acceleration step
+// (no jerk spike) where it starts or ends.
 double ramp(int k, int frames) {
   if (k >= frames) return 1.0;
   const double x = static_cast<double>(k) / frames;
-  return x * x * (3.0 - 2.0 * x);
+  return x * x * x * (x * (6.0 * x - 15.0) + 10.0);
 }
 
 // 1 at k = 0, falling smoothly to 0 at k = window (0 throughout for an empty window).

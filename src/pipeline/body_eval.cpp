@@ -51,12 +51,19 @@ BodyPlanSummary read_body_plan(const nlohmann::json& performance, const std::str
     fail("{}: body.plan has no \"nodes\" array", source);
   BodyPlanSummary summary;
   const auto& nodes = plan["nodes"];
+  std::string previous_take;
+  double previous_end = -1.0;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const std::string where = fmt::format("{}: body.plan.nodes[{}]", source, i);
     const auto& node = nodes[i];
     if (!node.is_object()) fail("{} is not an object", where);
     const double start = number(node, "start", where);
-    if (i > 0) summary.joins.push_back(start);
+    const std::string take = string_field(node, "source", where);
+    const double first_frame = number(node, "first_frame", where);
+    // A node that continues its take where the previous one stopped is no join.
+    if (i > 0 && (take != previous_take || first_frame != previous_end)) summary.joins.push_back(start);
+    previous_take = take;
+    previous_end = number(node, "end_frame", where);
     const std::string kind = string_field(node, "kind", where);
     if (kind == "beat") continue;
     const auto semantic = text::semantic_kind_named(kind);

@@ -219,7 +219,13 @@ TEST(SemanticCoverage, PlanGivesStrokesInOutputTime) {
   ASSERT_EQ(gestures.size(), 1u);  // the trimmed last node never reaches its stroke
   EXPECT_EQ(gestures[0].kind, text::SemanticKind::thanks);
   EXPECT_NEAR(gestures[0].stroke_time, 1.0 + 0.5 * 1.2, 1e-12);
-  EXPECT_THAT(join_times(plan), ::testing::ElementsAre(1.0, 2.2));
+  // Node 1 then node 0 twice: both are joins. Had node 0 followed its take's previous node
+  // where it stopped, there would be no join.
+  EXPECT_THAT(join_times(db, plan), ::testing::ElementsAre(1.0, 2.2));
+  db.nodes[1].end_frame = 30;
+  db.nodes[0].first_frame = 30;
+  db.nodes[0].end_frame = 60;
+  EXPECT_THAT(join_times(db, plan), ::testing::ElementsAre(2.2));
 }
 
 TEST(TransitionRoughness, SmoothClipWithFakeJoinsIsNotRough) {

@@ -13,7 +13,7 @@
 //   RhythmScores rhythm = rhythm_alignment(clip, bones, speech, options);
 //   std::printf("strokes on onsets: %.3f (z %.2f)\n", rhythm.maxima.score, rhythm.maxima.z_score);
 //   FootSkating skating = foot_skating(clip, bones, options);        // cm/s
-//   RoughnessScores rough = transition_roughness(clip, bones, join_times(plan), options);
+//   RoughnessScores rough = transition_roughness(clip, bones, join_times(db, plan), options);
 //   SemanticCoverage covered = semantic_coverage(input.cues, performed_gestures(db, plan),
 //   options); DiversityScores apart = diversity(clip, other_seed_clip, bones, options);
 //
@@ -174,8 +174,10 @@ RhythmScores rhythm_alignment(const motion::Clip& clip, const motion::BoneMap& b
 std::vector<PerformedGesture> performed_gestures(const MotionDatabase& db,
                                                  const RetrievalPlan& plan);
 
-// Start times of every planned node after the first (the slot boundaries).
-std::vector<double> join_times(const RetrievalPlan& plan);
+// Start times of the plan's transitions: every planned node after the first except those that
+// continue the previous node's take where it stopped (consecutive nodes of a take played in
+// full are one stretch of motion, not a join).
+std::vector<double> join_times(const MotionDatabase& db, const RetrievalPlan& plan);
 
 SemanticCoverage semantic_coverage(std::span<const SemanticCue> tags,
                                    std::span<const PerformedGesture> gestures,

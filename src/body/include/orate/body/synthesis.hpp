@@ -5,7 +5,7 @@
 //   RetrievalPlan plan = retrieve_motion(db, input);
 //   SynthesisOptions options;
 //   options.frame_rate = 60.0;         // default (0): the database's frame rate
-//   options.blend_seconds = 0.2;       // the join's blend window
+//   options.blend_seconds = 0.3;       // the join's blend window
 //   orate::motion::Clip clip = synthesize_motion(db, plan, options);
 //   orate::motion::write_bvh("speech.bvh", clip);
 //
@@ -18,7 +18,7 @@
 // - Blend: at a join the difference between the previous node's motion extrapolated one frame
 //   (its last per-frame step repeated) and the next node's first frame (per joint: local rotation
 //   and translation) is added to the next node and decays to zero over blend_seconds with a
-//   smoothstep, so poses and the root stay continuous and the join frame continues the previous
+//   smootherstep, so poses and the root stay continuous and the join frame continues the previous
 //   node's velocity (an inertialization-style offset blend).
 // - Foot locking: a foot is in contact from a frame where it lies within contact_height (leg
 //   lengths) of the floor (the lower of the feet's 5th-percentile heights) and moves slower than
@@ -40,8 +40,8 @@ struct SynthesisOptions {
   // Output frame rate; 0 means the database's. Otherwise (0, 1000]. Default 0.
   double frame_rate = 0.0;
   // Blend window at each join, seconds; [0, 2] (0: root alignment only, no pose blend).
-  // Default 0.2.
-  double blend_seconds = 0.2;
+  // Default 0.3 (0.2 left joins up to 1.67x the in-clip jerk on ZEGGS + Bandai: benchmarks.md).
+  double blend_seconds = 0.3;
   // Foot locking on or off. Default on.
   bool foot_locking = true;
   // Contact: foot height above the output's lowest foot height, in leg lengths; [0, 1].

@@ -27,7 +27,7 @@ namespace orate::pipeline {
 // What a performance says about its body motion: slot boundaries, the text's semantic tags with
 // their keyword strokes, and the gestures performed with their strokes.
 struct BodyPlanSummary {
-  std::vector<double> joins;                       // seconds
+  std::vector<double> joins;  // seconds: transitions (not a take's consecutive nodes)
   std::vector<body::SemanticCue> tags;             // timed semantic tags with a gesture kind
   int fallback_tags = 0;  // tags whose kind the database lacks (beat_fallback): not counted
   std::vector<body::PerformedGesture> gestures;    // semantic nodes of the plan
