@@ -364,7 +364,7 @@ std::vector<PerformedGesture> performed_gestures(const MotionDatabase& db,
       fail("body evaluation: plan slot {} has start {} s and warp {}", i, p.start_seconds, p.warp);
     const MotionNode& node = db.nodes[u(p.node)];
     if (!node.kind || node.stroke_frame >= p.node_frames) continue;
-    out.push_back({*node.kind, p.start_seconds + node.stroke_frame / db.frame_rate * p.warp});
+    out.push_back({*node.kind, planned_time(db, p, node.stroke_frame)});
   }
   return out;
 }

@@ -45,6 +45,7 @@ void check_options(const RetrievalOptions& o) {
   check_range("warp_steps", o.warp_steps, 1, 32);
   check_range("beat_weight", o.beat_weight, 0.0, 1.0);
   check_range("level_weight", o.level_weight, 0.0, 1.0);
+  check_range("max_stroke_shift_seconds", o.max_stroke_shift_seconds, 0.0, 0.5);
   if (!std::isfinite(o.beat_sigma_seconds) || o.beat_sigma_seconds <= 0.0 ||
       o.beat_sigma_seconds > 1.0)
     fail("retrieval: option beat_sigma_seconds = {} is outside (0, 1]", o.beat_sigma_seconds);
@@ -135,6 +136,7 @@ struct Cue {
 struct SlotCost {
   double semantic = 0.0, rhythm = 0.0;
   std::optional<std::size_t> cue;
+  std::optional<double> anchor;  // the stroke's speech frame when anchored
 };
 
 class Search {
@@ -160,6 +162,34 @@ class Search {
   void prepare_envelope(const std::vector<float>& envelope);
   void prepare_onsets(const std::vector<double>& onsets);
   void prepare_nodes();
+  // The speech frame nearest to `frame` that holds an onset (has_onsets_ only).
+  double nearest_onset(double frame) const {
+    const double x = frame * kOnsetKernelResolution;
+    const auto i = static_cast<std::size_t>(std::clamp(std::lround(x), 0l, static_cast<long>(nearest_onset_.size()) - 1));
+    return nearest_onset_[i];
+  }
+  // The stroke's speech frame moved towards `target` as far as the shift and warp bounds allow
+  // (the uniform one when the node's stroke is its first or last frame).
+  double anchored_stroke(const MotionNode& n, int start, int length, double target) const {
+    const double frames = n.frame_count(), stroke = n.stroke_frame;
+    const double scale = length / frames;
+    const double uniform = start + stroke * scale;
+    if (stroke <= 0.0 || stroke >= frames - 1) return uniform;
+    const double low_warp = options_.min_warp / kAnchorWarpSlack;
+    const double high_warp = options_.max_warp * kAnchorWarpSlack;
+    const double shift = options_.max_stroke_shift_seconds * fps_;
+    const double end = start + frames * scale;
+    const double lo = std::max({uniform - shift, start + stroke * low_warp, end - (frames - stroke) * high_warp});
+    const double hi = std::min({uniform + shift, start + stroke * high_warp, end - (frames - stroke) * low_warp});
+    return lo > hi ? uniform : std::clamp(target, lo, hi);
+  }
+  // Speech frame of node frame q under a stroke anchor (speech frame `anchor`).
+  static double anchored_frame(const MotionNode& n, int start, int length, double anchor, double q) {
+    const double frames = n.frame_count(), stroke = n.stroke_frame;
+    const double end = start + static_cast<double>(length);
+    return q <= stroke ? start + (anchor - start) * q / stroke
+                       : anchor + (end - anchor) * (q - stroke) / (frames - stroke);
+  }
   // Stroke alignment kernel at speech frame `frame` (fractional), in [0, 1].
   double onset_kernel(double frame) const {
     const double x = frame * kOnsetKernelResolution;
@@ -192,6 +222,7 @@ class Search {
   bool any_sound_ = false;
   std::vector<std::array<double, kBins>> node_bins_;  // centred, unit norm (or zero: flat)
   std::vector<double> onset_kernel_;         // kOnsetKernelResolution samples per speech frame
+  std::vector<double> nearest_onset_;        // same samples: the nearest onset, speech frames
   bool has_onsets_ = false;
   std::vector<std::vector<double>> node_peaks_;  // per node: strength peak frames (node-local)
   std::vector<double> idle_cost_;
@@ -277,6 +308,7 @@ void Search::prepare_onsets(const std::vector<double>& onsets) {
   if (!has_onsets_) return;
   const std::size_t samples = u(speech_frames_ + max_length_ + 1) * kOnsetKernelResolution;
   onset_kernel_.assign(samples, 0.0);
+  nearest_onset_.assign(samples, 0.0);
   const double sigma = options_.beat_sigma_seconds;
   for (std::size_t i = 0; i < samples; ++i) {
     const double t = static_cast<double>(i) / (kOnsetKernelResolution * fps_);
@@ -285,6 +317,11 @@ void Search::prepare_onsets(const std::vector<double>& onsets) {
     if (next != sorted.end()) d = *next - t;
     if (next != sorted.begin()) d = std::min(d, t - *std::prev(next));
     onset_kernel_[i] = std::exp(-0.5 * (d / sigma) * (d / sigma));
+    const double nearest = next == sorted.end() ? *std::prev(next)
+                           : next == sorted.begin() || *next - t < t - *std::prev(next)
+                               ? *next
+                               : *std::prev(next);
+    nearest_onset_[i] = nearest * fps_;
   }
 }
 
@@ -381,16 +418,20 @@ SlotCost Search::slot_cost(int node, int start, int length) {
                              [](const Cue& c, double t) { return c.time < t; });
   bool has_cue = false, matched = false;
   double best_mismatch = std::numeric_limits<double>::infinity();
-  const double stroke_time = begin_time + n.stroke_frame * (static_cast<double>(length) / n.frame_count()) / fps_;
+  const bool anchors = options_.max_stroke_shift_seconds > 0.0;
   for (; it != cues_.end() && it->time < end_time; ++it) {
     has_cue = true;
     if (it->kind == n.kind) {
-      const double mismatch = std::abs(stroke_time - it->time);
+      // The stroke moved onto the cue as far as the anchor allows.
+      const double stroke = anchors ? anchored_stroke(n, start, length, it->time * fps_)
+                                    : start + n.stroke_frame * static_cast<double>(length) / n.frame_count();
+      const double mismatch = std::abs(stroke / fps_ - it->time);
       cost.semantic += mismatch / options_.stroke_tolerance_seconds;
       matched = true;
       if (mismatch < best_mismatch) {
         best_mismatch = mismatch;
         cost.cue = it->index;
+        if (anchors) cost.anchor = stroke;
       }
     } else if (it->kind) {
       cost.semantic += kMissedCueCost;  // a gesture asked for and not performed
@@ -433,11 +474,19 @@ SlotCost Search::slot_cost(int node, int start, int length) {
   const double level = std::min(1.0, std::sqrt(squares / kBins) / kLevelScale);
   cost.rhythm = (1.0 - options_.level_weight) * shape + options_.level_weight * level;
   if (has_onsets_) {
-    // Strokes on onsets: the node's peaks, warped into the slot.
+    // Strokes on onsets: the node's peaks, warped into the slot (the stroke anchored on the
+    // onset nearest to it).
     const std::vector<double>& peaks = node_peaks_[u(node)];
     double aligned = 0.0;
     const double scale = static_cast<double>(length) / n.frame_count();
-    for (double peak : peaks) aligned += onset_kernel(start + peak * scale);
+    if (options_.max_stroke_shift_seconds > 0.0) {
+      const double uniform = start + n.stroke_frame * scale;
+      const double anchor = anchored_stroke(n, start, length, nearest_onset(uniform));
+      if (anchor != uniform) cost.anchor = anchor;
+    }
+    for (double peak : peaks)
+      aligned += onset_kernel(cost.anchor ? anchored_frame(n, start, length, *cost.anchor, peak)
+                                          : start + peak * scale);
     const double beat = peaks.empty() ? 1.0 : 1.0 - aligned / static_cast<double>(peaks.size());
     cost.rhythm = (1.0 - options_.beat_weight) * cost.rhythm + options_.beat_weight * beat;
   }
@@ -540,6 +589,7 @@ RetrievalPlan Search::run() {
     p.semantic_cost = cost.semantic;
     p.rhythm_cost = cost.rhythm;
     p.cue = cost.cue;
+    if (cost.anchor) p.stroke_seconds = *cost.anchor / fps_;
     p.transition_cost = step.from >= 0 ? edge_cost(step.from, step.node) : 0.0;
     plan.total_cost += options_.lambda_t * p.transition_cost + weighted(cost, step.start, step.length);
     plan.nodes.push_back(p);
@@ -548,6 +598,28 @@ RetrievalPlan Search::run() {
 }
 
 }  // namespace
+
+double planned_time(const MotionDatabase& db, const PlannedNode& p, double frame) {
+  const MotionNode& n = db.nodes.at(u(p.node));
+  const double uniform = p.start_seconds + frame / db.frame_rate * p.warp;
+  if (!p.stroke_seconds || n.stroke_frame <= 0 || n.stroke_frame >= n.frame_count() - 1)
+    return uniform;
+  const double stroke = n.stroke_frame, anchor = *p.stroke_seconds;
+  const double end = p.start_seconds + n.frame_count() / db.frame_rate * p.warp;
+  return frame <= stroke ? p.start_seconds + (anchor - p.start_seconds) * frame / stroke
+                         : anchor + (end - anchor) * (frame - stroke) / (n.frame_count() - stroke);
+}
+
+double node_time_at(const MotionDatabase& db, const PlannedNode& p, double t) {
+  const MotionNode& n = db.nodes.at(u(p.node));
+  if (!p.stroke_seconds || n.stroke_frame <= 0 || n.stroke_frame >= n.frame_count() - 1)
+    return (t - p.start_seconds) / p.warp;
+  const double stroke = n.stroke_frame / db.frame_rate, anchor = *p.stroke_seconds;
+  const double frames = n.frame_count() / db.frame_rate;
+  const double end = p.start_seconds + frames * p.warp;
+  return t <= anchor ? stroke * (t - p.start_seconds) / (anchor - p.start_seconds)
+                     : stroke + (frames - stroke) * (t - anchor) / (end - anchor);
+}
 
 RetrievalPlan retrieve_motion(const MotionDatabase& db, const RetrievalInput& input,
                               const RetrievalOptions& options) {

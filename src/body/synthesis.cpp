@@ -317,7 +317,7 @@ motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& pl
     std::vector<Pose> poses;
     poses.reserve(u(end - first));
     for (int f = first; f < end; ++f) {
-      const double t = std::clamp((f / fps - p.start_seconds) / p.warp, 0.0, last_time);
+      const double t = std::clamp(node_time_at(db, p, f / fps), 0.0, last_time);
       poses.push_back(motion::sample(source, t));
     }
 

@@ -126,7 +126,7 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
     const auto& node = db.nodes.at(u(planned.node));
     out.sources.push_back({db.takes.at(u(node.take)).source, node.first_frame,
                            node.first_frame + planned.node_frames, node.kind,
-                           planned.start_seconds + node.stroke_frame / db.frame_rate * planned.warp});
+                           body::planned_time(db, planned, node.stroke_frame)});
   }
   return out;
 }

@@ -55,8 +55,7 @@ void expect_valid(const MotionDatabase& db, const RetrievalPlan& plan, double du
 }
 
 double stroke_seconds(const MotionDatabase& db, const PlannedNode& p) {
-  const MotionNode& node = db.nodes[static_cast<std::size_t>(p.node)];
-  return p.start_seconds + node.stroke_frame * p.warp / db.frame_rate;
+  return planned_time(db, p, db.nodes[static_cast<std::size_t>(p.node)].stroke_frame);
 }
 
 class Retrieval : public ::testing::Test {
@@ -197,7 +196,7 @@ std::vector<double> planned_peaks(const MotionDatabase& db, const PlannedNode& p
   for (int f = 3; f < frames - 3; ++f) {
     bool peak = true;
     for (int g = f - 3; g <= f + 3 && peak; ++g) peak = g == f || curve[static_cast<std::size_t>(g)] < curve[static_cast<std::size_t>(f)];
-    if (peak) peaks.push_back(p.start_seconds + f * p.warp / db.frame_rate);
+    if (peak) peaks.push_back(planned_time(db, p, f));
   }
   return peaks;
 }
@@ -228,7 +227,26 @@ TEST_F(Retrieval, OnsetsDrawTheStrokes) {
   std::printf("mean stroke-to-onset distance: %.3f s with onsets, %.3f s without\n", aligned,
               unaligned);
   EXPECT_LT(aligned, 0.8 * unaligned);
-  expect_valid(*db_, retrieve_motion(*db_, input), seconds);
+  const RetrievalPlan plan = retrieve_motion(*db_, input);
+  expect_valid(*db_, plan, seconds);
+  // Anchored strokes move at most max_stroke_shift_seconds, and the time map stays monotonic
+  // and inside the slot.
+  int anchored = 0;
+  for (const PlannedNode& p : plan.nodes) {
+    const MotionNode& node = db_->nodes[static_cast<std::size_t>(p.node)];
+    if (!p.stroke_seconds) continue;
+    ++anchored;
+    const double uniform = p.start_seconds + node.stroke_frame * p.warp / db_->frame_rate;
+    EXPECT_LE(std::abs(*p.stroke_seconds - uniform), RetrievalOptions{}.max_stroke_shift_seconds + 1e-9);
+    double previous = p.start_seconds - 1e-12;
+    for (int f = 0; f < p.node_frames; ++f) {
+      const double t = planned_time(*db_, p, f);
+      EXPECT_GT(t, previous);
+      EXPECT_NEAR(node_time_at(*db_, p, t), f / db_->frame_rate, 1e-9);
+      previous = t;
+    }
+  }
+  EXPECT_GT(anchored, 0);
 
   RetrievalInput outside = input;
   outside.onsets.push_back(seconds + 1.0);
@@ -237,6 +255,10 @@ TEST_F(Retrieval, OnsetsDrawTheStrokes) {
   RetrievalOptions bad;
   bad.beat_weight = 2.0;
   EXPECT_THAT(test::error_of([&] { retrieve_motion(*db_, input, bad); }), HasSubstr("beat_weight"));
+  bad = {};
+  bad.max_stroke_shift_seconds = 1.0;
+  EXPECT_THAT(test::error_of([&] { retrieve_motion(*db_, input, bad); }),
+              HasSubstr("max_stroke_shift_seconds"));
   bad = {};
   bad.level_weight = -1.0;
   EXPECT_THAT(test::error_of([&] { retrieve_motion(*db_, input, bad); }), HasSubstr("level_weight"));

@@ -80,10 +80,12 @@ struct RetrievalInput {
 };
 
 struct RetrievalOptions {
-  // Weight of the transition cost (edge cost / sigma); [0, 100]. Default 1.
-  double lambda_t = 1.0;
-  // Weight of the semantic cost; [0, 100]. Default 1.
-  double lambda_s = 1.0;
+  // Weight of the transition cost (edge cost / sigma); [0, 100]. Default 2 (1 let joins over
+  // edges above sigma reach 1.7x the in-clip jerk on ZEGGS + Bandai: benchmarks.md).
+  double lambda_t = 2.0;
+  // Weight of the semantic cost; [0, 100]. Default 2 (as lambda_t: a stroke one tolerance off
+  // weighs as much as a just-acceptable join).
+  double lambda_s = 2.0;
   // Weight of the rhythm cost; [0, 100]. Default 3.
   double lambda_r = 3.0;
   // Seed of the Gumbel noise; any value. Default 0.
@@ -112,6 +114,9 @@ struct RetrievalOptions {
   // Width of the stroke-alignment kernel exp(-d^2 / 2 sigma^2), d the distance of a stroke to
   // the nearest onset; (0, 1] s. Default 0.1.
   double beat_sigma_seconds = 0.1;
+  // Largest move of a node's stroke onto its cue or the nearest onset by the stroke anchor
+  // (PlannedNode::stroke_seconds); [0, 0.5] s (0: uniform warps only). Default 0.15.
+  double max_stroke_shift_seconds = 0.15;
 };
 
 // One slot of the plan: a database node played time-warped over [start_seconds, end_seconds).
@@ -128,7 +133,23 @@ struct PlannedNode {
   double transition_cost = 0.0, semantic_cost = 0.0, rhythm_cost = 0.0;
   // The cue (index into RetrievalInput::cues) this node performs, if any.
   std::optional<std::size_t> cue;
+  // Stroke anchor: the node's stroke frame plays at this time (seconds in the speech) rather
+  // than where the uniform warp puts it, moved at most max_stroke_shift_seconds onto the cue's
+  // time or the nearest speech onset; the time map is then piecewise linear through (node frame
+  // 0, start), (stroke frame, stroke_seconds), (last frame, where the uniform warp ends it), each
+  // piece's warp within [min_warp / kAnchorWarpSlack, max_warp * kAnchorWarpSlack]. nullopt: the
+  // uniform warp throughout.
+  std::optional<double> stroke_seconds;
 };
+
+// How far an anchored piece's warp may leave the options' warp bounds (a factor).
+inline constexpr double kAnchorWarpSlack = 1.2;
+
+// Speech time (seconds) at which node frame `frame` (fractional, node-local, at the database
+// frame rate) of a planned node plays, following its stroke anchor; and the inverse: the node
+// time (seconds from the node's first frame) played at speech time t.
+double planned_time(const MotionDatabase& db, const PlannedNode& p, double frame);
+double node_time_at(const MotionDatabase& db, const PlannedNode& p, double t);
 
 struct RetrievalPlan {
   std::vector<PlannedNode> nodes;  // contiguous from 0 to duration_seconds
