@@ -59,3 +59,19 @@ target_compile_definitions(eval_body PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
                                              ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 orate_apply_warnings(eval_body)
 
+# The learned lip model on FACEGOOD by cross-validation (trains, so it links libtorch).
+#   build/bench/eval_lip_facegood [--steps N] [--minutes M] [--fold K]
+if(TARGET orate_train)
+  add_executable(eval_lip_facegood eval_lip_facegood.cpp)
+  target_link_libraries(eval_lip_facegood PRIVATE orate::train)
+  target_compile_definitions(eval_lip_facegood PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}")
+  orate_apply_warnings(eval_lip_facegood)
+endif()
+
+# The face beyond the lips (issue 6): intention expressions on the labelled text sets, blink
+# statistics, weight ranges and per-frame changes, closure before/after fusion, seeds, speed.
+#   build/bench/eval_face_layers [--seeds 30]
+add_executable(eval_face_layers eval_face_layers.cpp)
+target_link_libraries(eval_face_layers PRIVATE orate::pipeline)
+target_compile_definitions(eval_face_layers PRIVATE ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+orate_apply_warnings(eval_face_layers)

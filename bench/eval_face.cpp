@@ -5,8 +5,10 @@
 //   - how far the other rules hold: lower lip at the teeth on /f v/, rounding on /w uw ow/;
 //   - speed: coarticulation + correction, and the audio-only model, for 60 s of speech.
 //
-//   eval_face [--fps N] [--misses]   (N: animation frame rate, default 30; --misses lists the
-//                                     bilabials the model alone leaves open)
+//   eval_face [--fps N] [--misses] [--model FILE]
+//     N: animation frame rate, default 30; --misses lists the bilabials the model alone leaves
+//     open; --model adds the learned lip model (face/lip_model.hpp) with these weights: closure on
+//     the same speech (phonemes and audio, and audio only) and its speed.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,11 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "bilabial_sentences.hpp"
 #include "orate/audio/features.hpp"
 #include "orate/core/log.hpp"
 #include "orate/face/articulation.hpp"
 #include "orate/face/coarticulation.hpp"
 #include "orate/face/lip_metrics.hpp"
+#include "orate/face/lip_model.hpp"
 #include "orate/speech/phonemes.hpp"
 #include "orate/speech/tts.hpp"
 
@@ -26,22 +30,6 @@ using namespace orate;
 
 namespace {
 
-// Written for this evaluation: dense in p, b and m at word starts, ends and inside words, next
-// to rounded and spread vowels, in clusters (mp, mb, pm) and at both ends of phrases.
-const char* kSentences[] = {
-    "Peter Piper picked a peck of pickled peppers.",
-    "Bob brought a big blue bucket of berries to the bumpy boat.",
-    "My mom made amazing plum pie for the party, maybe more.",
-    "Please put the pumpkin pulp back in the brown paper bag.",
-    "The baby bumped the lamp, and the bulb broke with a pop.",
-    "Bring me the map, the mop and the pump by Monday morning.",
-    "A bumblebee buzzed above the maple tree by the empty pub.",
-    "Pam and Ben embraced beneath the umbrella in the plaza.",
-    "Tim's number might be somewhere on the top shelf, by the lamp.",
-    "Members of the public may submit problems by the tenth of the month.",
-    "Bubbles popped, the pebbles bounced, and the puppy yelped in the mud.",
-    "Imagine a map of Bombay, Mumbai and Pompeii, printed in purple.",
-};
 
 // A few sentences with f, v, rounded and open vowels for the other rules.
 const char* kOtherRules[] = {
@@ -88,10 +76,12 @@ double median(std::vector<double> values) {
 int main(int argc, char** argv) {
   double fps = 30.0;
   bool list_misses = false;
+  std::string model_file;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--fps" && i + 1 < argc) fps = std::atof(argv[++i]);
     else if (arg == "--misses") list_misses = true;
+    else if (arg == "--model" && i + 1 < argc) model_file = argv[++i];
   }
   log::set_level(log::Level::error);
 
@@ -114,7 +104,7 @@ int main(int argc, char** argv) {
   const auto all_conditions = conditions();
   for (const auto& condition : all_conditions) {
     int total = 0, raw_closed = 0, fixed_closed = 0;
-    for (const char* sentence : kSentences) {
+    for (const char* sentence : bench::kBilabialSentences) {
       auto speech = speech::synthesize(sentence, condition.tts);
       auto features = audio::extract_features(speech.audio, feature_options);
       auto raw = face::coarticulate(speech, features, model_options);
@@ -202,7 +192,7 @@ int main(int argc, char** argv) {
   std::string text;
   speech::SpeechTrack long_speech;
   while (long_speech.audio.duration() < 60.0) {
-    for (const char* sentence : kSentences) (text += sentence) += " ";
+    for (const char* sentence : bench::kBilabialSentences) (text += sentence) += " ";
     long_speech = speech::synthesize(text, {});
   }
   double duration = long_speech.audio.duration();
@@ -232,5 +222,59 @@ int main(int argc, char** argv) {
               1000.0 * (median(model) + median(correction)) * per_minute);
   std::printf("| audio-only model | %.2f |\n", 1000.0 * median(audio_only) * per_minute);
   std::printf("| (audio features, for reference) | %.2f |\n", 1000.0 * feature_seconds * per_minute);
+  if (model_file.empty()) return 0;
+
+  // The learned model on the same speech: with phonemes and audio, and from the audio alone.
+  const auto learned_model = face::LipModel::load(model_file);
+  face::LipModelOptions with_phonemes, audio_alone;
+  with_phonemes.fps = audio_alone.fps = fps;
+  audio_alone.use_phonemes = false;
+  std::printf("\n## Learned lip model (%s)\n\n%s\n\n", model_file.c_str(),
+              learned_model.config().description.c_str());
+  std::printf("| speech | /p b m/ | phonemes + audio | after correction | audio only | after "
+              "correction |\n|---|---|---|---|---|---|\n");
+  int totals[5] = {0, 0, 0, 0, 0};
+  for (const auto& condition : all_conditions) {
+    int total = 0, closed[4] = {0, 0, 0, 0};
+    for (const char* sentence : bench::kBilabialSentences) {
+      auto speech = speech::synthesize(sentence, condition.tts);
+      int k = 0;
+      for (const auto* o : {&with_phonemes, &audio_alone}) {
+        auto raw = learned_model.animate(speech, *o);
+        auto before = face::bilabial_closure(raw, speech, criteria);
+        auto after = face::bilabial_closure(face::correct_articulation(raw, speech, correction_options),
+                                            speech, criteria);
+        if (k == 0) total += before.total;
+        closed[k++] += before.closed;
+        closed[k++] += after.closed;
+      }
+    }
+    std::printf("| %s | %d | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n", condition.name.c_str(), total,
+                100.0 * closed[0] / std::max(total, 1), 100.0 * closed[1] / std::max(total, 1),
+                100.0 * closed[2] / std::max(total, 1), 100.0 * closed[3] / std::max(total, 1));
+    totals[0] += total;
+    for (int k = 0; k < 4; ++k) totals[k + 1] += closed[k];
+  }
+  std::printf("| **all** | %d | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n\n", totals[0],
+              100.0 * totals[1] / std::max(totals[0], 1), 100.0 * totals[2] / std::max(totals[0], 1),
+              100.0 * totals[3] / std::max(totals[0], 1), 100.0 * totals[4] / std::max(totals[0], 1));
+
+  std::vector<double> learned, learned_run;
+  auto inputs = face::make_lip_inputs(
+      audio::extract_features(long_speech.audio, face::lip_feature_options(learned_model.config())), &long_speech);
+  for (int run = 0; run < kRuns; ++run) {
+    start = std::chrono::steady_clock::now();
+    auto lips = learned_model.animate(long_speech, with_phonemes);
+    learned.push_back(seconds_since(start));
+    start = std::chrono::steady_clock::now();
+    auto out = learned_model.run(inputs);
+    learned_run.push_back(seconds_since(start));
+  }
+  std::printf("| step | ms per 60 s of speech |\n|---|---|\n");
+  std::printf("| learned model, network only | %.2f |\n", 1000.0 * median(learned_run) * per_minute);
+  std::printf("| learned model with its features and resampling (LipModel::animate) | %.2f |\n",
+              1000.0 * median(learned) * per_minute);
+  std::printf("\nStreaming lookahead: %d frames = %.3f s.\n", learned_model.config().lookahead_frames(),
+              learned_model.config().lookahead_seconds());
   return 0;
 }

@@ -29,6 +29,8 @@ packages=(
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   # text: jieba's Mandarin word dictionary (dict.txt, MIT)
   python3-jieba
+  # train (offline only, `orate train face`): libtorch; OpenBLAS so it does not use the reference BLAS
+  libtorch-dev libopenblas0-pthread
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 sox
 )

@@ -1,4 +1,4 @@
-add_executable(orate main.cpp)
+add_executable(orate main.cpp face_commands.cpp)
 target_link_libraries(orate PRIVATE orate::pipeline orate::avatar orate::body CLI11::CLI11)
 target_compile_definitions(orate PRIVATE ORATE_VERSION="${PROJECT_VERSION}")
 orate_apply_warnings(orate)

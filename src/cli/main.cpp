@@ -19,6 +19,7 @@
 #include "orate/pipeline/animate.hpp"
 #include "orate/pipeline/body_eval.hpp"
 #include "orate/speech/tts.hpp"
+#include "face_commands.hpp"
 
 namespace fs = std::filesystem;
 using namespace orate;
@@ -258,11 +259,13 @@ int main(int argc, char** argv) {
   animate->add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3 (else synthesised)");
   add_voice_options(*animate, o);
   add_align_options(*animate, o);
+  cli::add_lip_model_options(*animate);
   animate->add_option("--fps", o.fps, "animation frames per second (0, 1000]")
       ->capture_default_str();
   animate->add_option("--motion-db", o.motion_db,
                       "gesture database (orate motion-db build) for body motion");
-  animate->add_option("--seed", o.seed, "body motion seed: another seed, another valid motion")
+  animate->add_option("--seed", o.seed,
+                      "seed of the body and face motion: another seed, another valid motion")
       ->capture_default_str();
   animate->add_option("--temperature", o.temperature,
                       "body motion diversity [0, 10]: 0 always picks the best path")
@@ -329,6 +332,7 @@ int main(int argc, char** argv) {
   eval_body->add_option("--other", eval_other,
                         "the same input animated with another seed (.bvh): adds diversity");
   eval_body->add_option("-o,--output", eval_report, "also write the figures as JSON");
+  cli::add_face_commands(app, *eval);
 
   try {
     app.parse(argc, argv);
@@ -351,7 +355,8 @@ int main(int argc, char** argv) {
   try {
     pipeline::JsonOptions json;
     json.spectral_features = o.spectral;
-    if (tts->parsed()) {
+    if (cli::run_face_commands(quiet)) {
+    } else if (tts->parsed()) {
       if (o.list_languages || o.list_voices) {
         list_and_exit(o);
         return 0;
@@ -394,6 +399,8 @@ int main(int argc, char** argv) {
                output);
       pipeline::AnimateRequest request;
       request.analyze = make_request(o, true);
+      request.face.seed = o.seed;
+      cli::apply_lip_model_options(request);
       std::optional<body::MotionDatabase> db;
       if (!o.motion_db.empty()) {
         db = body::load_motion_database(o.motion_db);

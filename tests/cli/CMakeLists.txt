@@ -4,3 +4,8 @@ add_test(NAME cli_end_to_end
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:orate> ${ORATE_DATA_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/work ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_end_to_end PROPERTIES LABELS "integration" TIMEOUT 600)
+# The face commands: animate --lip-model, eval face, train face (when orate-train is built).
+add_test(NAME cli_face
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_face_cli.sh $<TARGET_FILE:orate> ${ORATE_DATA_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/work-face ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_face PROPERTIES LABELS "integration" TIMEOUT 600)

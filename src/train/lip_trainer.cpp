@@ -1,0 +1,424 @@
+// The lip network in libtorch and its training loop. This is the only file of the module that
+// includes torch (each such file costs about 20 s to compile).
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "orate/core/error.hpp"
+#include "orate/core/log.hpp"
+#include "orate/train/lip_training.hpp"
+
+namespace orate::train {
+
+namespace {
+
+using torch::indexing::Slice;
+
+struct AttentionImpl : torch::nn::Module {
+  AttentionImpl(const face::LipModelConfig& c)
+      : config(c),
+        in_proj(register_module("in_proj", torch::nn::Linear(c.model_dim, 3 * c.model_dim))),
+        out_proj(register_module("out_proj", torch::nn::Linear(c.model_dim, c.model_dim))),
+        position_bias(register_parameter(
+            "position_bias", torch::zeros({c.heads, c.past_frames + c.future_frames + 1}))) {}
+
+  // x [B, T, D] → [B, T, D]; each frame attends to past_frames before and future_frames after it.
+  torch::Tensor forward(const torch::Tensor& x) {
+    const auto batch = x.size(0), frames = x.size(1);
+    const int d = config.model_dim, heads = config.heads, head_dim = d / heads;
+    auto qkv = in_proj(x).view({batch, frames, 3, heads, head_dim}).permute({2, 0, 3, 1, 4});
+    auto q = qkv[0], k = qkv[1], v = qkv[2];  // [B, H, T, hd]
+    auto positions = torch::arange(frames, torch::kLong);
+    auto offset = positions.unsqueeze(0) - positions.unsqueeze(1);  // [T, T]: j - i
+    auto inside = (offset >= -config.past_frames).logical_and(offset <= config.future_frames);
+    auto index = (offset + config.past_frames).clamp(0, config.past_frames + config.future_frames);
+    auto bias = position_bias.index({Slice(), index.flatten()}).view({heads, frames, frames});
+    bias = bias.masked_fill(inside.logical_not().unsqueeze(0), -INFINITY);
+    auto scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(head_dim));
+    auto attended = torch::matmul(torch::softmax(scores + bias.unsqueeze(0), -1), v);
+    return out_proj(attended.permute({0, 2, 1, 3}).reshape({batch, frames, d}));
+  }
+
+  face::LipModelConfig config;
+  torch::nn::Linear in_proj, out_proj;
+  torch::Tensor position_bias;
+};
+TORCH_MODULE(Attention);
+
+struct FeedForwardImpl : torch::nn::Module {
+  FeedForwardImpl(const face::LipModelConfig& c)
+      : linear1(register_module("linear1", torch::nn::Linear(c.model_dim, c.ffn_dim))),
+        linear2(register_module("linear2", torch::nn::Linear(c.ffn_dim, c.model_dim))) {}
+  torch::Tensor forward(const torch::Tensor& x) { return linear2(torch::relu(linear1(x))); }
+  torch::nn::Linear linear1, linear2;
+};
+TORCH_MODULE(FeedForward);
+
+torch::nn::LayerNorm layer_norm(int d) {
+  return torch::nn::LayerNorm(torch::nn::LayerNormOptions({d}).eps(1e-5));
+}
+
+struct BlockImpl : torch::nn::Module {
+  BlockImpl(const face::LipModelConfig& c)
+      : norm1(register_module("norm1", layer_norm(c.model_dim))),
+        attention(register_module("attention", Attention(c))),
+        norm2(register_module("norm2", layer_norm(c.model_dim))),
+        ffn(register_module("ffn", FeedForward(c))) {}
+  torch::Tensor forward(torch::Tensor x, double dropout) {
+    x = x + torch::dropout(attention(norm1(x)), dropout, is_training());
+    return x + torch::dropout(ffn(norm2(x)), dropout, is_training());
+  }
+  torch::nn::LayerNorm norm1;
+  Attention attention;
+  torch::nn::LayerNorm norm2;
+  FeedForward ffn;
+};
+TORCH_MODULE(Block);
+
+struct LipNetImpl : torch::nn::Module {
+  LipNetImpl(const face::LipModelConfig& c, const std::vector<float>& mean,
+             const std::vector<float>& stddev)
+      : config(c),
+        phoneme_embedding(
+            register_module("phoneme_embedding",
+                            torch::nn::Embedding(face::lip_model_phoneme_count(), c.phoneme_dim))),
+        input(register_module("input",
+                              torch::nn::Linear(c.audio_dim() + c.phoneme_dim, c.model_dim))),
+        final_norm(register_module("final_norm", layer_norm(c.model_dim))),
+        output(register_module(
+            "output", torch::nn::Linear(c.model_dim, static_cast<long>(c.outputs.size())))) {
+    layers = register_module("layers", torch::nn::ModuleList());
+    for (int l = 0; l < c.layers; ++l) layers->push_back(Block(c));
+    audio_mean = register_buffer("audio_mean", torch::tensor(mean));
+    audio_stddev = register_buffer("audio_stddev", torch::tensor(stddev));
+  }
+
+  // audio [B, T, A] raw, phonemes [B, T] ids → [B, T, C] in (0, 1).
+  // In training, `noise` (standard deviations of the normalised features) is added to the audio
+  // and `dropout` applied to each block's residual branches; evaluation uses neither.
+  torch::Tensor forward(const torch::Tensor& audio, const torch::Tensor& phonemes, double noise = 0,
+                        double dropout = 0) {
+    auto normalised = (audio - audio_mean) / audio_stddev;
+    if (is_training() && noise > 0) normalised = normalised + noise * torch::randn_like(normalised);
+    auto x = torch::cat({normalised, phoneme_embedding(phonemes)}, -1);
+    x = input(x);
+    for (const auto& layer : *layers) x = layer->as<Block>()->forward(x, dropout);
+    return torch::sigmoid(output(final_norm(x)));
+  }
+
+  face::LipModelConfig config;
+  torch::nn::Embedding phoneme_embedding;
+  torch::nn::Linear input;
+  torch::nn::ModuleList layers;
+  torch::nn::LayerNorm final_norm;
+  torch::nn::Linear output;
+  torch::Tensor audio_mean, audio_stddev;
+};
+TORCH_MODULE(LipNet);
+
+face::LipModelWeights export_weights(LipNet& net, const std::vector<float>& mean,
+                                     const std::vector<float>& stddev) {
+  face::LipModelWeights w;
+  w.config = net->config;
+  w.audio_mean = mean;
+  w.audio_stddev = stddev;
+  auto parameters = net->named_parameters();
+  for (auto& t : face::lip_model_tensor_shapes(w.config)) {
+    auto* p = parameters.find(t.name);
+    if (!p) fail("internal: the torch lip network has no parameter '{}'", t.name);
+    auto values = p->detach().to(torch::kFloat32).contiguous();
+    t.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+    w.tensors.push_back(std::move(t));
+  }
+  return w;
+}
+
+void import_weights(LipNet& net, const face::LipModelWeights& w) {
+  torch::NoGradGuard no_grad;
+  auto parameters = net->named_parameters();
+  for (const auto& t : w.tensors) {
+    auto* p = parameters.find(t.name);
+    if (!p) fail("lip model tensor '{}' has no place in the torch network", t.name);
+    std::vector<long> shape(t.shape.begin(), t.shape.end());
+    p->copy_(torch::from_blob(const_cast<float*>(t.data.data()), shape, torch::kFloat32));
+  }
+}
+
+// A batch of windows: audio [B, T, A], phonemes [B, T], targets [B, T, C].
+struct Batch {
+  torch::Tensor audio, phonemes, targets;
+};
+
+struct Window {
+  const Recording* recording;
+  int start;
+};
+
+Batch make_batch(const std::vector<Window>& windows, int frames, const face::LipModelConfig& c,
+                 const std::vector<bool>& drop_phonemes, const std::vector<bool>& drop_audio,
+                 const std::vector<float>& silence) {
+  const long b = static_cast<long>(windows.size()), a = c.audio_dim(),
+             ch = static_cast<long>(c.outputs.size());
+  auto audio = torch::empty({b, frames, a});
+  auto phonemes = torch::zeros({b, frames}, torch::kLong);
+  auto targets = torch::empty({b, frames, ch});
+  auto* pa = audio.data_ptr<float>();
+  auto* pp = phonemes.data_ptr<long>();
+  auto* pt = targets.data_ptr<float>();
+  for (long i = 0; i < b; ++i) {
+    const auto& r = *windows[static_cast<std::size_t>(i)].recording;
+    const int s = windows[static_cast<std::size_t>(i)].start;
+    for (int t = 0; t < frames; ++t) {
+      const auto f = static_cast<std::size_t>(s + t);
+      float* dst = pa + (i * frames + t) * a;
+      if (drop_audio[static_cast<std::size_t>(i)])
+        std::copy(silence.begin(), silence.end(), dst);
+      else
+        std::copy_n(r.inputs.audio.data() + f * static_cast<std::size_t>(a), a, dst);
+      pp[i * frames + t] = drop_phonemes[static_cast<std::size_t>(i)] ? 0 : r.inputs.phonemes[f];
+      std::copy_n(r.targets.data() + f * static_cast<std::size_t>(ch), ch,
+                  pt + (i * frames + t) * ch);
+    }
+  }
+  return {audio, phonemes, targets};
+}
+
+// Equation 1 of the paper: per-frame Euclidean distance of the shapes plus that of the
+// frame-to-frame velocities, averaged over frames. Channels are weighted by `channel_weight`
+// (1 / their spread in the training targets), so a channel that moves little (a smile in lip
+// capture) counts as much as the jaw instead of drowning in its error.
+torch::Tensor lip_loss(const torch::Tensor& predicted, const torch::Tensor& target,
+                       const torch::Tensor& channel_weight, double motion_weight) {
+  constexpr double kEpsilon = 1e-8;  // keeps the norm's gradient finite at zero
+  auto shape = (((predicted - target) * channel_weight).square().sum(-1) + kEpsilon).sqrt().mean();
+  auto dp = predicted.index({Slice(), Slice(1)}) - predicted.index({Slice(), Slice(0, -1)});
+  auto dt = target.index({Slice(), Slice(1)}) - target.index({Slice(), Slice(0, -1)});
+  auto motion = (((dp - dt) * channel_weight).square().sum(-1) + kEpsilon).sqrt().mean();
+  return shape + motion_weight * motion;
+}
+
+void check_options(const TrainOptions& o) {
+  auto in = [](const char* name, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi)) fail("train face: {} is {} (must be in [{}, {}])", name, v, lo, hi);
+  };
+  in("max_steps", o.max_steps, 1, 1e7);
+  in("max_minutes", o.max_minutes, 1e-6, 600);
+  in("batch_size", o.batch_size, 1, 4096);
+  in("window_frames", o.window_frames, 8, 10000);
+  in("learning_rate", o.learning_rate, 1e-7, 1);
+  in("motion_weight", o.motion_weight, 0, 100);
+  in("phoneme_dropout", o.phoneme_dropout, 0, 1);
+  in("audio_dropout", o.audio_dropout, 0, 1);
+  in("eval_every", o.eval_every, 1, 1e6);
+  in("patience", o.patience, 1, 1e6);
+  in("threads", o.threads, 1, 256);
+  in("input_noise", o.input_noise, 0, 10);
+  in("dropout", o.dropout, 0, 0.9);
+}
+
+}  // namespace
+
+face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
+                                      const std::vector<Recording>& validation,
+                                      const face::LipModelConfig& config,
+                                      const TrainOptions& options, TrainReport* report) {
+  check_options(options);
+  const auto started = std::chrono::steady_clock::now();
+  const int frames = options.window_frames, a = config.audio_dim();
+  const auto channels = config.outputs.size();
+  for (const auto* set : {&train, &validation})
+    for (const auto& r : *set) {
+      if (r.inputs.audio.size() != static_cast<std::size_t>(r.inputs.frame_count) * a ||
+          r.targets.size() != static_cast<std::size_t>(r.inputs.frame_count) * channels)
+        fail("{}: its features or targets do not match the model's layout", r.name);
+    }
+  std::vector<const Recording*> usable;
+  for (const auto& r : train)
+    if (r.inputs.frame_count >= frames) usable.push_back(&r);
+  if (usable.empty())
+    fail("train face: no training recording is at least {} frames long ({:.1f} s)", frames,
+         frames / config.fps);
+
+  // Normalisation statistics over every training frame.
+  std::vector<double> sum(static_cast<std::size_t>(a)), sum2(static_cast<std::size_t>(a));
+  double count = 0;
+  for (const auto& r : train)
+    for (int i = 0; i < r.inputs.frame_count; ++i, ++count)
+      for (int k = 0; k < a; ++k) {
+        double v = r.inputs.audio[static_cast<std::size_t>(i) * a + k];
+        sum[static_cast<std::size_t>(k)] += v;
+        sum2[static_cast<std::size_t>(k)] += v * v;
+      }
+  std::vector<float> mean(static_cast<std::size_t>(a)), stddev(static_cast<std::size_t>(a));
+  for (std::size_t k = 0; k < mean.size(); ++k) {
+    double m = sum[k] / count;
+    mean[k] = static_cast<float>(m);
+    stddev[k] = static_cast<float>(std::sqrt(std::max(sum2[k] / count - m * m, 1e-6)));
+  }
+  // Loss weights per channel: 1 / the standard deviation of its training targets, floored so a
+  // channel that never moves is not amplified, and scaled to a mean of 1.
+  constexpr double kMinChannelSpread = 0.02;
+  std::vector<float> spread(channels);
+  {
+    std::vector<double> s1(channels), s2(channels);
+    double n = 0;
+    for (const auto& r : train)
+      for (int i = 0; i < r.inputs.frame_count; ++i, ++n)
+        for (std::size_t c = 0; c < channels; ++c) {
+          double v = r.targets[static_cast<std::size_t>(i) * channels + c];
+          s1[c] += v;
+          s2[c] += v * v;
+        }
+    double total = 0;
+    for (std::size_t c = 0; c < channels; ++c) {
+      double sd = std::sqrt(std::max(s2[c] / n - (s1[c] / n) * (s1[c] / n), 0.0));
+      spread[c] = static_cast<float>(1.0 / std::max(sd, kMinChannelSpread));
+      total += spread[c];
+    }
+    for (auto& w : spread) w = static_cast<float>(w * static_cast<double>(channels) / total);
+  }
+  const auto channel_weight = torch::tensor(spread);
+  // What audio dropout feeds the network: the quietest frame of the training data.
+  std::vector<float> silence(static_cast<std::size_t>(a));
+  {
+    const Recording* quiet = usable.front();
+    int quiet_frame = 0;
+    float lowest = INFINITY;
+    for (const auto* r : usable)
+      for (int i = 0; i < r->inputs.frame_count; ++i) {
+        float c0 = r->inputs.audio[static_cast<std::size_t>(i) * a];
+        if (c0 < lowest) lowest = c0, quiet = r, quiet_frame = i;
+      }
+    std::copy_n(quiet->inputs.audio.data() + static_cast<std::size_t>(quiet_frame) * a, a,
+                silence.begin());
+  }
+
+  torch::manual_seed(options.seed);
+  at::set_num_threads(options.threads);
+  std::mt19937_64 rng(options.seed);
+  LipNet net(config, mean, stddev);
+  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(options.learning_rate));
+
+  // Validation windows tile each recording (the last one aligned to its end), phonemes as recorded.
+  std::vector<Window> validation_windows;
+  for (const auto& r : validation) {
+    if (r.inputs.frame_count < frames) continue;
+    for (int s = 0;; s += frames) {
+      int start = std::min(s, r.inputs.frame_count - frames);
+      validation_windows.push_back({&r, start});
+      if (start + frames >= r.inputs.frame_count) break;
+    }
+  }
+  auto validation_loss = [&]() {
+    torch::NoGradGuard no_grad;
+    net->eval();
+    double total = 0;
+    const std::size_t chunk = 64;
+    for (std::size_t i = 0; i < validation_windows.size(); i += chunk) {
+      std::vector<Window> part(
+          validation_windows.begin() + static_cast<long>(i),
+          validation_windows.begin() +
+              static_cast<long>(std::min(validation_windows.size(), i + chunk)));
+      std::vector<bool> no(part.size(), false);
+      auto b = make_batch(part, frames, config, no, no, silence);
+      total += lip_loss(net(b.audio, b.phonemes), b.targets, channel_weight, options.motion_weight)
+                   .item<double>() *
+               static_cast<double>(part.size());
+    }
+    net->train();
+    return total / static_cast<double>(validation_windows.size());
+  };
+
+  // Windows are drawn in proportion to each recording's length.
+  std::vector<double> weights;
+  for (const auto* r : usable) weights.push_back(r->inputs.frame_count - frames + 1);
+  std::discrete_distribution<std::size_t> pick_recording(weights.begin(), weights.end());
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+
+  TrainReport local;
+  double best = INFINITY;
+  int stale = 0;
+  std::vector<torch::Tensor> best_state;
+  auto snapshot = [&]() {
+    best_state.clear();
+    for (const auto& p : net->parameters()) best_state.push_back(p.detach().clone());
+  };
+  for (int step = 1; step <= options.max_steps; ++step) {
+    double progress = static_cast<double>(step - 1) / options.max_steps;
+    double lr = options.learning_rate * (0.05 + 0.95 * 0.5 * (1 + std::cos(std::numbers::pi * progress)));
+    for (auto& group : optimizer.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    std::vector<Window> windows;
+    std::vector<bool> drop_phonemes, drop_audio;
+    for (int i = 0; i < options.batch_size; ++i) {
+      const auto* r = usable[pick_recording(rng)];
+      std::uniform_int_distribution<int> start(0, r->inputs.frame_count - frames);
+      windows.push_back({r, start(rng)});
+      bool no_phonemes = !r->has_phonemes || unit(rng) < options.phoneme_dropout;
+      drop_phonemes.push_back(no_phonemes);
+      drop_audio.push_back(!no_phonemes && unit(rng) < options.audio_dropout);
+    }
+    auto batch = make_batch(windows, frames, config, drop_phonemes, drop_audio, silence);
+    optimizer.zero_grad();
+    auto loss = lip_loss(net(batch.audio, batch.phonemes, options.input_noise, options.dropout),
+                         batch.targets, channel_weight, options.motion_weight);
+    loss.backward();
+    torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
+    optimizer.step();
+    local.steps = step;
+    double minutes =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() / 60;
+    bool last = step == options.max_steps || minutes >= options.max_minutes;
+    if (step % options.eval_every == 0 || last) {
+      if (validation_windows.empty()) {
+        local.best_step = step;
+      } else {
+        double v = validation_loss();
+        if (options.verbose)
+          log::info("train face: step {}, training loss {:.4f}, validation loss {:.4f}, {:.1f} min",
+                    step, loss.item<double>(), v, minutes);
+        if (v < best) {
+          best = v;
+          local.best_step = step;
+          local.best_validation_loss = v;
+          stale = 0;
+          snapshot();
+        } else if (++stale >= options.patience) {
+          local.stopped_early = true;
+          break;
+        }
+      }
+    }
+    if (last) break;
+  }
+  if (!best_state.empty()) {
+    torch::NoGradGuard no_grad;
+    auto parameters = net->parameters();
+    for (std::size_t i = 0; i < parameters.size(); ++i) parameters[i].copy_(best_state[i]);
+  }
+  local.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (report) *report = local;
+  return export_weights(net, mean, stddev);
+}
+
+std::vector<float> torch_lip_forward(const face::LipModelWeights& weights,
+                                     const face::LipInputs& inputs) {
+  check_lip_model(weights, "lip model");
+  LipNet net(weights.config, weights.audio_mean, weights.audio_stddev);
+  import_weights(net, weights);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const long frames = inputs.frame_count, a = weights.config.audio_dim();
+  auto audio =
+      torch::from_blob(const_cast<float*>(inputs.audio.data()), {1, frames, a}, torch::kFloat32);
+  std::vector<long> ids(inputs.phonemes.begin(), inputs.phonemes.end());
+  auto phonemes = torch::from_blob(ids.data(), {1, frames}, torch::kLong);
+  auto out = net(audio, phonemes).contiguous();
+  return {out.data_ptr<float>(), out.data_ptr<float>() + out.numel()};
+}
+
+}  // namespace orate::train

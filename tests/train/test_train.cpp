@@ -1,0 +1,230 @@
+// The training module: the .npy and FACEGOOD readers, refusals of bad training data, a short smoke
+// training on the synthetic corpus, and the parity of the Eigen runtime with libtorch.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+#include "orate/audio/audio.hpp"
+#include "orate/core/error.hpp"
+#include "orate/core/file.hpp"
+#include "orate/face/livelink_csv.hpp"
+#include "orate/speech/tts.hpp"
+#include "orate/train/lip_training.hpp"
+#include "test_data.hpp"
+
+using namespace orate;
+
+namespace {
+
+// Largest difference allowed between the Eigen runtime and libtorch (DESIGN.md).
+constexpr float kParityTolerance = 1e-4f;
+
+std::string npy(const std::string& header_dict, std::size_t data_bytes) {
+  std::string header = header_dict;
+  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+  header += '\n';
+  std::string out = "\x93NUMPY";
+  out += '\x01';
+  out += '\x00';
+  out += static_cast<char>(header.size() & 0xff);
+  out += static_cast<char>(header.size() >> 8);
+  return out + header + std::string(data_bytes, '\0');
+}
+
+std::string npy_error(const std::string& bytes) {
+  try {
+    train::parse_npy(bytes, "take.npy");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::vector<train::Recording> tiny_corpus() {
+  auto config = train::default_lip_config();
+  train::SyntheticOptions options;
+  options.sentences = 4;
+  options.sentences_per_recording = 2;
+  options.voices = {"", "f3"};
+  return train::synthetic_corpus(config, options);
+}
+
+}  // namespace
+
+TEST(Npy, ReadsPython2StyleShapes) {
+  auto bytes = npy("{'descr': '<f8', 'fortran_order': False, 'shape': (3L, 2L), }", 48);
+  double v = 0.25;
+  std::memcpy(bytes.data() + bytes.size() - 8, &v, 8);
+  auto m = train::parse_npy(bytes, "take.npy");
+  EXPECT_EQ(m.rows, 3u);
+  EXPECT_EQ(m.cols, 2u);
+  EXPECT_EQ(m.data[5], 0.25);
+  EXPECT_EQ(train::parse_npy(npy("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2), }", 16),
+                             "f.npy")
+                .rows,
+            2u);
+}
+
+TEST(Npy, RefusesWrongDtypeShapeOrSize) {
+  EXPECT_EQ(npy_error(npy("{'descr': '<i8', 'fortran_order': False, 'shape': (3, 2), }", 48)),
+            "take.npy: .npy dtype '<i8' is not supported (need little-endian float64 '<f8' or "
+            "float32 '<f4')");
+  EXPECT_EQ(npy_error(npy("{'descr': '<f8', 'fortran_order': False, 'shape': (6,), }", 48)),
+            "take.npy: .npy array has shape (6,) (need 2-D: frames x channels)");
+  EXPECT_EQ(npy_error(npy("{'descr': '<f8', 'fortran_order': False, 'shape': (3, 2), }", 40)),
+            "take.npy: .npy data is 40 bytes, shape (3, 2) needs 48");
+  EXPECT_EQ(npy_error(npy("{'descr': '<f8', 'fortran_order': True, 'shape': (3, 2), }", 48)),
+            "take.npy: .npy array is in Fortran order (need C order)");
+  EXPECT_EQ(npy_error("PK\x03\x04 not numpy"),
+            "take.npy: not a NumPy .npy file (no \\x93NUMPY magic)");
+}
+
+TEST(Facegood, MapsTheValidRowsOntoArkit) {
+  auto dir = test::data_file("face/facegood");
+  if (dir.empty()) GTEST_SKIP() << "shared data not available";
+  auto track = train::read_facegood_track(dir, "1114_2_01");
+  EXPECT_EQ(track.fps, 30.0);
+  EXPECT_GT(track.frame_count, 3000);
+  float jaw = 0, brow = 0;
+  double left_right = 0;
+  for (int i = 0; i < track.frame_count; ++i) {
+    jaw = std::max(jaw, track.at(i, face::BlendShape::jawOpen));
+    brow = std::max(brow, track.at(i, face::BlendShape::browInnerUp));
+    left_right =
+        std::max<double>(left_right, std::abs(track.at(i, face::BlendShape::mouthLowerDownLeft) -
+                                              track.at(i, face::BlendShape::mouthLowerDownRight)));
+  }
+  EXPECT_GT(jaw, 0.3f);         // the jaw (mouth_stretch_c) is animated
+  EXPECT_EQ(brow, 0.0f);        // invalid rows stay at rest
+  EXPECT_LT(left_right, 0.05);  // the artist animated the lower lip symmetrically
+}
+
+TEST(TrainingData, RefusesAudioWithoutSpeech) {
+  audio::AudioBuffer silence;
+  silence.samples.assign(32000, 0.0f);
+  auto face = face::FaceTrack::neutral(30, 60);
+  try {
+    train::make_recording("take7", silence, face, nullptr, train::default_lip_config());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "take7: no speech in the audio (every frame is below -60 dBFS)");
+  }
+}
+
+TEST(TrainingData, RefusesAFolderWithoutAudio) {
+  auto dir = test::temp_dir("livelink-no-wav");
+  write_text_file(dir / "take.csv", "Timecode,BlendShapeCount\n");
+  try {
+    train::read_livelink_folder(dir, train::default_lip_config());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("take.csv: no audio beside it"), std::string::npos);
+  }
+}
+
+TEST(TrainingData, ReadsALiveLinkFolder) {
+  auto dir = test::temp_dir("livelink-folder");
+  auto speech = speech::synthesize("Bob bought a big map.", {});
+  auto face = face::FaceTrack::neutral(30, static_cast<int>(speech.audio.duration() * 30));
+  for (int i = 0; i < face.frame_count; ++i)
+    face.set(i, face::BlendShape::jawOpen, 0.5f * static_cast<float>(i % 10) / 10.0f);
+  face.start_time = 13 * 3600.0;  // Live Link writes times of day
+  face::write_livelink_csv(dir / "take1.csv", face);
+  audio::write_wav(dir / "take1.wav", speech.audio);
+  auto recordings = train::read_livelink_folder(dir, train::default_lip_config());
+  ASSERT_EQ(recordings.size(), 1u);
+  const auto& r = recordings[0];
+  EXPECT_EQ(r.name, "livelink/take1");
+  EXPECT_FALSE(r.has_phonemes);
+  EXPECT_GE(r.inputs.frame_count, face.frame_count - 1);
+  const auto jaw =
+      face::index(face::BlendShape::jawOpen) - face::index(face::BlendShape::jawForward);
+  EXPECT_NEAR(r.targets[5 * 27 + static_cast<std::size_t>(jaw)], 0.25f, 1e-5f);
+
+  // With an alignment beside them the phonemes come along.
+  write_text_file(dir / "take1.json",
+                  R"({"phonemes": [{"symbol": "SIL", "start": 0, "end": 0.1},
+                                   {"symbol": "B", "start": 0.1, "end": 0.3}]})");
+  auto aligned = train::read_livelink_folder(dir, train::default_lip_config());
+  EXPECT_TRUE(aligned[0].has_phonemes);
+  EXPECT_EQ(aligned[0].inputs.phonemes[6], face::lip_model_phoneme_id("B"));
+  write_text_file(dir / "take1.json",
+                  R"({"phonemes": [{"symbol": "B", "start": 0.3, "end": 0.1}]})");
+  EXPECT_THROW(train::read_livelink_folder(dir, train::default_lip_config()), Error);
+}
+
+TEST(TrainingData, SplitsByRecording) {
+  std::vector<train::Recording> recordings(5);
+  for (int i = 0; i < 5; ++i)
+    recordings[static_cast<std::size_t>(i)].name = "r" + std::to_string(i);
+  auto split = train::split_by_recording(recordings, {"r3"}, 0.2, 1);
+  ASSERT_EQ(split.validation.size(), 1u);
+  EXPECT_EQ(split.validation[0].name, "r3");
+  EXPECT_EQ(split.train.size(), 4u);
+  auto a = train::split_by_recording(recordings, {}, 0.4, 7),
+       b = train::split_by_recording(recordings, {}, 0.4, 7);
+  ASSERT_EQ(a.validation.size(), 2u);
+  EXPECT_EQ(a.validation[0].name, b.validation[0].name);  // the seed fixes it
+  EXPECT_THROW(train::split_by_recording(recordings, {"nope"}, 0.2, 1), Error);
+}
+
+// A short smoke training (what CI runs): the loss falls, the weights load in the runtime, and the
+// runtime matches libtorch on them within kParityTolerance.
+TEST(LipTraining, SmokeTrainingAndParityWithLibtorch) {
+  auto corpus = tiny_corpus();
+  ASSERT_EQ(corpus.size(), 4u);
+  EXPECT_TRUE(corpus[0].has_phonemes);
+  auto split = train::split_by_recording(corpus, {corpus[3].name}, 0.0, 1);
+  train::TrainOptions options;
+  options.max_steps = 60;
+  options.eval_every = 20;
+  options.batch_size = 8;
+  train::TrainReport report;
+  auto config = train::default_lip_config();
+  auto weights = train::train_lip_model(split.train, split.validation, config, options, &report);
+  EXPECT_EQ(report.steps, 60);
+  EXPECT_TRUE(std::isfinite(report.best_validation_loss));
+  auto loaded = face::parse_lip_model(face::serialize_lip_model(weights), "smoke");
+  face::LipModel model(loaded);
+
+  for (const auto& r : {split.validation[0], split.train[0]}) {
+    auto inputs = r.inputs;
+    auto eigen = model.run(inputs);
+    auto torch = train::torch_lip_forward(loaded, inputs);
+    ASSERT_EQ(eigen.size(), torch.size());
+    float worst = 0;
+    for (std::size_t i = 0; i < eigen.size(); ++i)
+      worst = std::max(worst, std::abs(eigen[i] - torch[i]));
+    EXPECT_LE(worst, kParityTolerance) << r.name;
+    char worst_text[32];
+    std::snprintf(worst_text, sizeof worst_text, "%.2e", static_cast<double>(worst));
+    RecordProperty("max_abs_diff " + r.name, worst_text);
+    // Audio only (phonemes dropped) too.
+    std::fill(inputs.phonemes.begin(), inputs.phonemes.end(), 0);
+    eigen = model.run(inputs);
+    torch = train::torch_lip_forward(loaded, inputs);
+    worst = 0;
+    for (std::size_t i = 0; i < eigen.size(); ++i)
+      worst = std::max(worst, std::abs(eigen[i] - torch[i]));
+    EXPECT_LE(worst, kParityTolerance) << r.name << " audio only";
+  }
+}
+
+TEST(LipTraining, RefusesBadOptionsAndShortData) {
+  auto corpus = tiny_corpus();
+  train::TrainOptions options;
+  options.batch_size = 0;
+  EXPECT_THROW(train::train_lip_model(corpus, {}, train::default_lip_config(), options), Error);
+  options = {};
+  options.window_frames = 5000;
+  try {
+    train::train_lip_model(corpus, {}, train::default_lip_config(), options);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no training recording is at least 5000 frames long"),
+              std::string::npos);
+  }
+}
