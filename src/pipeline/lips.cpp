@@ -2,12 +2,17 @@
 #include <filesystem>
 #include <mutex>
 #include <optional>
+#include <string>
 
 #include "orate/core/error.hpp"
 #include "orate/core/log.hpp"
 #include "orate/pipeline/animate.hpp"
 
 namespace orate::pipeline {
+
+namespace detail {
+std::string embedded_lip_model();  // embedded_lip_model.cpp, generated from assets/
+}  // namespace detail
 
 namespace {
 
@@ -27,13 +32,13 @@ const face::LipModel* default_lip_model() {
   static std::optional<face::LipModel> model;
   std::call_once(once, [] {
     const char* env = std::getenv("ORATE_LIP_MODEL");
-    std::filesystem::path file = env && *env ? env : ORATE_DEFAULT_LIP_MODEL;
-    if (!std::filesystem::exists(file)) {
-      if (env && *env) fail("ORATE_LIP_MODEL: {} does not exist", file.string());
-      return;
+    if (env && *env) {
+      if (!std::filesystem::exists(env)) fail("ORATE_LIP_MODEL: {} does not exist", env);
+      model.emplace(face::LipModel::load(env));
+      log::info("lips: learned model {}", env);
+    } else {
+      model.emplace(face::parse_lip_model(detail::embedded_lip_model(), "the built-in lip model"));
     }
-    model.emplace(face::LipModel::load(file));
-    log::info("lips: learned model {}", file.string());
   });
   return model ? &*model : nullptr;
 }
@@ -45,8 +50,7 @@ face::FaceTrack animate_lips(const Analysis& analysis, const AnimateRequest& req
   if (request.lip_model != LipModelChoice::coarticulation) {
     learned = request.learned_lips ? request.learned_lips : default_lip_model();
     if (!learned && request.lip_model == LipModelChoice::learned)
-      fail("lip model 'learned': no weights ({} is missing; train them with `orate train face`)",
-           ORATE_DEFAULT_LIP_MODEL);
+      fail("lip model 'learned': no weights (train them with `orate train face`)");
     if (analysis.speech.audio.samples.empty()) learned = nullptr;
   }
   face::FaceTrack lips;

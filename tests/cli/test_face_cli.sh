@@ -36,6 +36,11 @@ head -c 100 learned.csv >notweights.olip
 expect_error "animate foreign weights" "not an orate lip model" \
   "$orate" animate --text "$text" --lip-weights notweights.olip -o x.csv
 expect_error "animate lip model name" "lip-model" "$orate" animate --text "$text" --lip-model neural -o x.csv
+expect_error "animate missing ORATE_LIP_MODEL" "ORATE_LIP_MODEL: nowhere.olip does not exist" \
+  env ORATE_LIP_MODEL=nowhere.olip "$orate" animate --text "$text" --lip-model learned -o x.csv
+# The built-in weights are compiled in: the binary finds them from any folder.
+(cd / && "$orate" animate --text "Bob." --lip-model learned -o "$OLDPWD/builtin.csv" 2>/dev/null) \
+  && [[ -s builtin.csv ]] && ok || bad "animate with the built-in lip model from another folder"
 rm -f bad.json notweights.olip
 
 # train face: a tiny run when the trainer is built (it needs libtorch).

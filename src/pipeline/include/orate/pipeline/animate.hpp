@@ -80,8 +80,9 @@ Performance animate(const AnimateRequest& request);
 // weights are available.
 face::FaceTrack animate_lips(const Analysis& analysis, const AnimateRequest& request);
 
-// The committed default weights (assets/models/lips.olip, or the file ORATE_LIP_MODEL names),
-// loaded once; null when there is no such file. A file that exists but does not load throws.
+// The default weights, loaded once: the file ORATE_LIP_MODEL names, else the committed
+// assets/models/lips.olip compiled into the binary (so an installed orate needs no asset
+// folder). A missing or unloadable ORATE_LIP_MODEL file throws.
 const face::LipModel* default_lip_model();
 
 // The face of a performance from its analysis and lips (and the body's head, when given):
