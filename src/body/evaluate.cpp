@@ -14,6 +14,9 @@
 namespace orate::body {
 namespace {
 
+// Names the stage in option errors.
+constexpr const char* kWhat = "body evaluation";
+
 using motion::Bone;
 using motion::Clip;
 using motion::Vec3;
@@ -52,35 +55,30 @@ int frames_of(double seconds, double rate) {
   return static_cast<int>(std::lround(seconds * rate));
 }
 
-void check_range(double value, double low, double high, std::string_view name, bool open_low) {
-  const bool above = open_low ? value > low : value >= low;
-  if (!std::isfinite(value) || !above || value > high)
-    fail("body evaluation: option {} = {} is outside {}{}, {}]", name, value, open_low ? "(" : "[",
-         low, high);
-}
-
 void check_options(const BodyEvalOptions& o) {
   if (!o.up.allFinite() || o.up.norm() < 1e-9)
     fail("body evaluation: option up ({}, {}, {}) is not a direction", o.up.x(), o.up.y(),
          o.up.z());
   if (o.units_per_metre != 0.0)
-    check_range(o.units_per_metre, 0.0, kMaxUnitsPerMetre, "units_per_metre (0: guess)", true);
-  check_range(o.smooth_seconds, 0.0, kMaxSmoothSeconds, "smooth_seconds", false);
-  check_range(o.beat_window_seconds, 0.0, kMaxBeatWindowSeconds, "beat_window_seconds", false);
-  check_range(o.min_prominence, 0.0, kMaxProminence, "min_prominence", false);
-  check_range(o.beat_sigma_seconds, 0.0, kMaxSigmaSeconds, "beat_sigma_seconds", true);
-  check_range(o.shift_step_seconds, 0.0, kMaxShiftStepSeconds, "shift_step_seconds", true);
-  check_range(o.min_shift_seconds, 0.0, kMaxMinShiftSeconds, "min_shift_seconds", true);
-  check_range(o.max_lag_seconds, 0.0, kMaxLagSeconds, "max_lag_seconds", false);
-  check_range(o.duration_tolerance_seconds, 0.0, kMaxDurationTolerance,
-              "duration_tolerance_seconds", false);
-  check_range(o.stroke_tolerance_seconds, 0.0, kMaxStrokeTolerance, "stroke_tolerance_seconds",
-              true);
+    check_option(kWhat, "units_per_metre (0: guess)", o.units_per_metre, 0.0, kMaxUnitsPerMetre,
+                 true);
+  check_option(kWhat, "smooth_seconds", o.smooth_seconds, 0.0, kMaxSmoothSeconds, false);
+  check_option(kWhat, "beat_window_seconds", o.beat_window_seconds, 0.0, kMaxBeatWindowSeconds,
+               false);
+  check_option(kWhat, "min_prominence", o.min_prominence, 0.0, kMaxProminence, false);
+  check_option(kWhat, "beat_sigma_seconds", o.beat_sigma_seconds, 0.0, kMaxSigmaSeconds, true);
+  check_option(kWhat, "shift_step_seconds", o.shift_step_seconds, 0.0, kMaxShiftStepSeconds, true);
+  check_option(kWhat, "min_shift_seconds", o.min_shift_seconds, 0.0, kMaxMinShiftSeconds, true);
+  check_option(kWhat, "max_lag_seconds", o.max_lag_seconds, 0.0, kMaxLagSeconds, false);
+  check_option(kWhat, "duration_tolerance_seconds", o.duration_tolerance_seconds, 0.0,
+               kMaxDurationTolerance, false);
+  check_option(kWhat, "stroke_tolerance_seconds", o.stroke_tolerance_seconds, 0.0,
+               kMaxStrokeTolerance, true);
   if (o.join_window_frames < 0 || o.join_window_frames > kMaxJoinWindowFrames)
     fail("body evaluation: option join_window_frames = {} is outside [0, {}]", o.join_window_frames,
          kMaxJoinWindowFrames);
-  check_range(o.jerk_percentile, kMinJerkPercentile, 100.0, "jerk_percentile", false);
-  check_range(o.contact_height_metres, 0.0, kMaxContactHeightMetres, "contact_height_metres", true);
+  check_option(kWhat, "jerk_percentile", o.jerk_percentile, kMinJerkPercentile, 100.0, false);
+  check_option(kWhat, "contact_height_metres", o.contact_height_metres, 0.0, kMaxContactHeightMetres, true);
 }
 
 void check_clip(const Clip& clip, std::string_view what, int min_frames) {

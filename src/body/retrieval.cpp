@@ -30,29 +30,20 @@ constexpr double kPeakSmoothingSeconds = 0.1;
 
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
 
-void check_range(const char* name, double value, double low, double high) {
-  if (!std::isfinite(value) || value < low || value > high)
-    fail("retrieval: option {} = {} is outside [{}, {}]", name, value, low, high);
-}
-
 void check_options(const RetrievalOptions& o) {
-  check_range("lambda_t", o.lambda_t, 0.0, 100.0);
-  check_range("lambda_s", o.lambda_s, 0.0, 100.0);
-  check_range("lambda_r", o.lambda_r, 0.0, 100.0);
-  check_range("temperature", o.temperature, 0.0, 10.0);
-  check_range("min_warp", o.min_warp, 0.5, 1.0);
-  check_range("max_warp", o.max_warp, 1.0, 2.0);
-  check_range("warp_steps", o.warp_steps, 1, 32);
-  check_range("beat_weight", o.beat_weight, 0.0, 1.0);
-  check_range("level_weight", o.level_weight, 0.0, 1.0);
-  check_range("max_stroke_shift_seconds", o.max_stroke_shift_seconds, 0.0, 0.5);
-  if (!std::isfinite(o.beat_sigma_seconds) || o.beat_sigma_seconds <= 0.0 ||
-      o.beat_sigma_seconds > 1.0)
-    fail("retrieval: option beat_sigma_seconds = {} is outside (0, 1]", o.beat_sigma_seconds);
-  if (!std::isfinite(o.stroke_tolerance_seconds) || o.stroke_tolerance_seconds <= 0.0 ||
-      o.stroke_tolerance_seconds > 10.0)
-    fail("retrieval: option stroke_tolerance_seconds = {} is outside (0, 10]",
-         o.stroke_tolerance_seconds);
+  check_option("retrieval", "lambda_t", o.lambda_t, 0.0, 100.0);
+  check_option("retrieval", "lambda_s", o.lambda_s, 0.0, 100.0);
+  check_option("retrieval", "lambda_r", o.lambda_r, 0.0, 100.0);
+  check_option("retrieval", "temperature", o.temperature, 0.0, 10.0);
+  check_option("retrieval", "min_warp", o.min_warp, 0.5, 1.0);
+  check_option("retrieval", "max_warp", o.max_warp, 1.0, 2.0);
+  check_option("retrieval", "warp_steps", o.warp_steps, 1, 32);
+  check_option("retrieval", "beat_weight", o.beat_weight, 0.0, 1.0);
+  check_option("retrieval", "level_weight", o.level_weight, 0.0, 1.0);
+  check_option("retrieval", "max_stroke_shift_seconds", o.max_stroke_shift_seconds, 0.0, 0.5);
+  check_option("retrieval", "beat_sigma_seconds", o.beat_sigma_seconds, 0.0, 1.0, true);
+  check_option("retrieval", "stroke_tolerance_seconds", o.stroke_tolerance_seconds, 0.0, 10.0,
+               true);
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {

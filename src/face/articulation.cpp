@@ -175,21 +175,18 @@ class Corrector {
 
 void check_options(const CorrectionOptions& o) {
   constexpr const char* who = "articulation correction";
-  auto in = [&](double value, double lo, double hi, const char* what) {
-    if (!(value >= lo && value <= hi)) fail("{}: {} {} is outside [{}, {}]", who, what, value, lo, hi);
-  };
-  in(o.ramp_seconds, 0.0, 0.3, "ramp_seconds");
-  in(o.bilabial_jaw_min, 0.0, 0.3, "bilabial_jaw_min");
-  in(o.bilabial_jaw_max, o.bilabial_jaw_min, 0.5, "bilabial_jaw_max");
-  in(o.bilabial_press, 0.0, 1.0, "bilabial_press");
-  in(o.lip_part_max, 0.0, 0.2, "lip_part_max");
-  in(o.labiodental_roll_lower, 0.0, 1.0, "labiodental_roll_lower");
-  in(o.labiodental_upper_up, 0.0, 1.0, "labiodental_upper_up");
-  in(o.labiodental_jaw_max, 0.0, 0.5, "labiodental_jaw_max");
-  in(o.rounding_strength, 0.0, 2.0, "rounding_strength");
-  in(o.silence_ramp_seconds, 0.0, 1.0, "silence_ramp_seconds");
-  in(o.breathing_amplitude, 0.0, 0.1, "breathing_amplitude");
-  in(o.breathing_period, 1.0, 20.0, "breathing_period");
+  check_option(who, "ramp_seconds", o.ramp_seconds, 0.0, 0.3);
+  check_option(who, "bilabial_jaw_min", o.bilabial_jaw_min, 0.0, 0.3);
+  check_option(who, "bilabial_jaw_max", o.bilabial_jaw_max, o.bilabial_jaw_min, 0.5);
+  check_option(who, "bilabial_press", o.bilabial_press, 0.0, 1.0);
+  check_option(who, "lip_part_max", o.lip_part_max, 0.0, 0.2);
+  check_option(who, "labiodental_roll_lower", o.labiodental_roll_lower, 0.0, 1.0);
+  check_option(who, "labiodental_upper_up", o.labiodental_upper_up, 0.0, 1.0);
+  check_option(who, "labiodental_jaw_max", o.labiodental_jaw_max, 0.0, 0.5);
+  check_option(who, "rounding_strength", o.rounding_strength, 0.0, 2.0);
+  check_option(who, "silence_ramp_seconds", o.silence_ramp_seconds, 0.0, 1.0);
+  check_option(who, "breathing_amplitude", o.breathing_amplitude, 0.0, 0.1);
+  check_option(who, "breathing_period", o.breathing_period, 1.0, 20.0);
 }
 
 }  // namespace

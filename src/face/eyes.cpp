@@ -10,6 +10,9 @@ namespace orate::face {
 
 namespace {
 
+// Names the stage in option errors.
+constexpr const char* kWhat = "eyes";
+
 using detail::smoothstep;
 
 constexpr std::uint64_t kSalt = 0x45594553u;  // "EYES"
@@ -22,27 +25,22 @@ constexpr double kThinkingPauseSeconds = 0.3;
 // A small saccade stays within this of the camera (radians), so fixations do not wander off.
 constexpr double kFixationRadius = 0.05;
 
-void check_range(double value, double low, double high, const char* name) {
-  if (!(value >= low && value <= high))
-    fail("eye option {} = {} must be in [{}, {}]", name, value, low, high);
-}
-
 void check(const EyeOptions& o) {
-  check_range(o.rest_blinks_per_minute, 0, 60, "rest_blinks_per_minute");
-  check_range(o.speech_blinks_per_minute, 0, 60, "speech_blinks_per_minute");
-  check_range(o.boundary_blink_probability, 0, 1, "boundary_blink_probability");
-  check_range(o.gaze_shift_blink_probability, 0, 1, "gaze_shift_blink_probability");
-  check_range(o.double_blink_probability, 0, 1, "double_blink_probability");
-  check_range(o.max_blink_seconds, 0.05, 1, "max_blink_seconds");
-  check_range(o.min_blink_seconds, 0.05, o.max_blink_seconds, "min_blink_seconds");
-  check_range(o.refractory_seconds, 0.2, 5, "refractory_seconds");
-  check_range(o.max_interval_seconds, o.refractory_seconds, 60, "max_interval_seconds");
-  check_range(o.aversion_probability, 0, 1, "aversion_probability");
-  check_range(o.thinking_aversion_probability, 0, 1, "thinking_aversion_probability");
-  check_range(o.aversion_radians, 0, 0.6, "aversion_radians");
-  check_range(o.saccades_per_second, 0, 5, "saccades_per_second");
-  check_range(o.saccade_radians, 0, 0.2, "saccade_radians");
-  check_range(o.drift_radians, 0, 0.1, "drift_radians");
+  check_option(kWhat, "rest_blinks_per_minute", o.rest_blinks_per_minute, 0, 60);
+  check_option(kWhat, "speech_blinks_per_minute", o.speech_blinks_per_minute, 0, 60);
+  check_option(kWhat, "boundary_blink_probability", o.boundary_blink_probability, 0, 1);
+  check_option(kWhat, "gaze_shift_blink_probability", o.gaze_shift_blink_probability, 0, 1);
+  check_option(kWhat, "double_blink_probability", o.double_blink_probability, 0, 1);
+  check_option(kWhat, "max_blink_seconds", o.max_blink_seconds, 0.05, 1);
+  check_option(kWhat, "min_blink_seconds", o.min_blink_seconds, 0.05, o.max_blink_seconds);
+  check_option(kWhat, "refractory_seconds", o.refractory_seconds, 0.2, 5);
+  check_option(kWhat, "max_interval_seconds", o.max_interval_seconds, o.refractory_seconds, 60);
+  check_option(kWhat, "aversion_probability", o.aversion_probability, 0, 1);
+  check_option(kWhat, "thinking_aversion_probability", o.thinking_aversion_probability, 0, 1);
+  check_option(kWhat, "aversion_radians", o.aversion_radians, 0, 0.6);
+  check_option(kWhat, "saccades_per_second", o.saccades_per_second, 0, 5);
+  check_option(kWhat, "saccade_radians", o.saccade_radians, 0, 0.2);
+  check_option(kWhat, "drift_radians", o.drift_radians, 0, 0.1);
 }
 
 double saccade_seconds(double yaw, double pitch) {

@@ -12,6 +12,9 @@ namespace orate::face {
 
 namespace {
 
+// Names the stage in option errors.
+constexpr const char* kWhat = "fusion";
+
 constexpr std::array<BlendShape, 16> kLipOwned = {
     BlendShape::jawForward,
     BlendShape::jawRight,
@@ -74,11 +77,6 @@ void limit_rate(std::vector<float>& curve, float step) {
   for (std::size_t i = 0; i < curve.size(); ++i) curve[i] = 0.5f * (forward[i] + backward[i]);
 }
 
-void check_range(double value, double low, double high, const char* name) {
-  if (!(value >= low && value <= high))
-    fail("fusion option {} = {} must be in [{}, {}]", name, value, low, high);
-}
-
 }  // namespace
 
 std::span<const BlendShape> lip_owned_channels() {
@@ -124,10 +122,10 @@ std::vector<float> speaking_weight(const FaceTrack& grid, const speech::SpeechTr
 
 FaceTrack fuse_face(const FaceTrack& lips, const speech::SpeechTrack& speech,
                     const FaceLayers& layers, const FusionOptions& options) {
-  check_range(options.speech_ramp_seconds, 0, 1, "speech_ramp_seconds");
-  check_range(options.upper_rate, 0.5, 100, "upper_rate");
-  check_range(options.gaze_rate, 0.5, 100, "gaze_rate");
-  check_range(options.blink_open_rate, 0.5, 100, "blink_open_rate");
+  check_option(kWhat, "speech_ramp_seconds", options.speech_ramp_seconds, 0, 1);
+  check_option(kWhat, "upper_rate", options.upper_rate, 0.5, 100);
+  check_option(kWhat, "gaze_rate", options.gaze_rate, 0.5, 100);
+  check_option(kWhat, "blink_open_rate", options.blink_open_rate, 0.5, 100);
   check_face_track(lips);
   check_grid(lips, layers.upper, "upper face");
   check_grid(lips, layers.expressions, "expression");

@@ -13,6 +13,9 @@ namespace orate::face {
 
 namespace {
 
+// Names the stage in option errors.
+constexpr const char* kWhat = "upper face";
+
 using detail::smoothstep;
 
 constexpr std::uint64_t kSalt = 0x55505045u;  // "UPPE"
@@ -73,11 +76,6 @@ double intention_at(const FaceCues& cues, std::string_view group, Seconds t) {
   return best;
 }
 
-void check_range(double value, double low, double high, const char* name) {
-  if (!(value >= low && value <= high))
-    fail("upper face option {} = {} must be in [{}, {}]", name, value, low, high);
-}
-
 // Pitch in semitones relative to the median of voiced frames; NaN where unvoiced.
 std::vector<double> semitones(const audio::Features& features) {
   std::vector<double> voiced;
@@ -119,16 +117,16 @@ std::span<const BlendShape> upper_face_channels() {
 }
 
 ProsodyUpperFace::ProsodyUpperFace(const ProsodyUpperFaceOptions& options) : options_(options) {
-  check_range(options.raise_gain, 0, 1, "raise_gain");
-  check_range(options.emphasis_gain, 0, 1, "emphasis_gain");
-  check_range(options.raise_probability, 0, 1, "raise_probability");
-  check_range(options.raise_spacing_seconds, 0.2, 5, "raise_spacing_seconds");
-  check_range(options.lowering_gain, 0, 1, "lowering_gain");
-  check_range(options.negative_lowering, 0, 1, "negative_lowering");
-  check_range(options.squint_gain, 0, 1, "squint_gain");
-  check_range(options.asymmetry, 0, 0.5, "asymmetry");
-  check_range(options.variation, 0, 0.5, "variation");
-  check_range(options.drift, 0, 0.2, "drift");
+  check_option(kWhat, "raise_gain", options.raise_gain, 0, 1);
+  check_option(kWhat, "emphasis_gain", options.emphasis_gain, 0, 1);
+  check_option(kWhat, "raise_probability", options.raise_probability, 0, 1);
+  check_option(kWhat, "raise_spacing_seconds", options.raise_spacing_seconds, 0.2, 5);
+  check_option(kWhat, "lowering_gain", options.lowering_gain, 0, 1);
+  check_option(kWhat, "negative_lowering", options.negative_lowering, 0, 1);
+  check_option(kWhat, "squint_gain", options.squint_gain, 0, 1);
+  check_option(kWhat, "asymmetry", options.asymmetry, 0, 0.5);
+  check_option(kWhat, "variation", options.variation, 0, 0.5);
+  check_option(kWhat, "drift", options.drift, 0, 0.2);
 }
 
 FaceTrack ProsodyUpperFace::animate(const UpperFaceInput& input) const {

@@ -202,22 +202,19 @@ torch::Tensor lip_loss(const torch::Tensor& predicted, const torch::Tensor& targ
 }
 
 void check_options(const TrainOptions& o) {
-  auto in = [](const char* name, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi)) fail("train face: {} is {} (must be in [{}, {}])", name, v, lo, hi);
-  };
-  in("max_steps", o.max_steps, 1, 1e7);
-  in("max_minutes", o.max_minutes, 1e-6, 600);
-  in("batch_size", o.batch_size, 1, 4096);
-  in("window_frames", o.window_frames, 8, 10000);
-  in("learning_rate", o.learning_rate, 1e-7, 1);
-  in("motion_weight", o.motion_weight, 0, 100);
-  in("phoneme_dropout", o.phoneme_dropout, 0, 1);
-  in("audio_dropout", o.audio_dropout, 0, 1);
-  in("eval_every", o.eval_every, 1, 1e6);
-  in("patience", o.patience, 1, 1e6);
-  in("threads", o.threads, 1, 256);
-  in("input_noise", o.input_noise, 0, 10);
-  in("dropout", o.dropout, 0, 0.9);
+  check_option("train face", "max_steps", o.max_steps, 1, 1e7);
+  check_option("train face", "max_minutes", o.max_minutes, 1e-6, 600);
+  check_option("train face", "batch_size", o.batch_size, 1, 4096);
+  check_option("train face", "window_frames", o.window_frames, 8, 10000);
+  check_option("train face", "learning_rate", o.learning_rate, 1e-7, 1);
+  check_option("train face", "motion_weight", o.motion_weight, 0, 100);
+  check_option("train face", "phoneme_dropout", o.phoneme_dropout, 0, 1);
+  check_option("train face", "audio_dropout", o.audio_dropout, 0, 1);
+  check_option("train face", "eval_every", o.eval_every, 1, 1e6);
+  check_option("train face", "patience", o.patience, 1, 1e6);
+  check_option("train face", "threads", o.threads, 1, 256);
+  check_option("train face", "input_noise", o.input_noise, 0, 10);
+  check_option("train face", "dropout", o.dropout, 0, 0.9);
 }
 
 }  // namespace

@@ -7,8 +7,10 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace orate {
 
@@ -20,6 +22,17 @@ class Error : public std::runtime_error {
 template <typename... Args>
 [[noreturn]] void fail(fmt::format_string<Args...> format, Args&&... args) {
   throw Error(fmt::format(format, std::forward<Args>(args)...));
+}
+
+// Option range checks, one message everywhere:
+//   "{what}: option {name} = {value} is outside [{low}, {high}]" ("(low" when open_low).
+// A value that is not finite is always outside.
+inline void check_option(std::string_view what, std::string_view name, double value, double low,
+                         double high, bool open_low = false) {
+  const bool above = open_low ? value > low : value >= low;
+  if (!std::isfinite(value) || !above || value > high)
+    fail("{}: option {} = {} is outside {}{}, {}]", what, name, value, open_low ? "(" : "[", low,
+         high);
 }
 
 }  // namespace orate
