@@ -101,18 +101,22 @@ orate::body::MotionDatabase synthetic_database(int count) {
   return db;
 }
 
-// 60 s of speech: syllable pulses at 4 Hz (an onset each) with accents every 2 s, eight
-// semantic cues.
+// 60 s of speech: syllable pulses at 4 Hz (an onset each) with accents every 2 s and a 0.75 s
+// pause every 5 s, eight semantic cues.
 orate::body::RetrievalInput speech_60s(const orate::body::MotionDatabase& db) {
   orate::body::RetrievalInput input;
   input.duration_seconds = 60.0;
   const auto frames = static_cast<int>(std::lround(60.0 * db.frame_rate));
+  const auto pausing = [](double t) { return std::fmod(t, 5.0) >= 4.25; };
   for (int f = 0; f < frames; ++f) {
     const double t = f / db.frame_rate;
-    input.onset_envelope.push_back(static_cast<float>(std::exp(-8.0 * std::fmod(t * 4.0, 1.0)) *
-                                                      (std::fmod(t, 2.0) < 0.25 ? 2.0 : 1.0)));
+    input.onset_envelope.push_back(
+        pausing(t) ? 0.0f
+                   : static_cast<float>(std::exp(-8.0 * std::fmod(t * 4.0, 1.0)) *
+                                        (std::fmod(t, 2.0) < 0.25 ? 2.0 : 1.0)));
   }
-  for (double t = 0.0; t < 60.0; t += 0.25) input.onsets.push_back(t);
+  for (double t = 0.0; t < 60.0; t += 0.25)
+    if (!pausing(t)) input.onsets.push_back(t);
   std::vector<orate::text::SemanticKind> kinds;
   for (const auto& node : db.nodes)
     if (node.kind) kinds.push_back(*node.kind);

@@ -292,11 +292,15 @@ int main(int argc, char** argv) {
     else if (arg == "--max-node" && has_value) settings.segmentation.max_node_seconds = std::atof(argv[++i]);
     else if (arg == "--stroke-shift" && has_value) settings.retrieval.max_stroke_shift_seconds = std::atof(argv[++i]);
     else if (arg == "--blend" && has_value) settings.synthesis.blend_seconds = std::atof(argv[++i]);
+    else if (arg == "--calm-seconds" && has_value) settings.synthesis.pause_calm_seconds = std::atof(argv[++i]);
+    else if (arg == "--pause-ramp" && has_value) settings.synthesis.pause_ramp_seconds = std::atof(argv[++i]);
+    else if (arg == "--min-pause" && has_value) settings.retrieval.min_pause_seconds = std::atof(argv[++i]);
     else if (arg == "--temperature" && has_value) settings.retrieval.temperature = std::atof(argv[++i]);
     else {
       std::fprintf(stderr, "usage: eval_body [--data DIR] [--seeds N] [--lambda-r X] [--lambda-s X] "
                            "[--lambda-t X] [--beat-weight X] [--level-weight X] "
-                           "[--stroke-shift S] [--blend S] [--contact-speed X] "
+                           "[--stroke-shift S] [--blend S] [--calm-seconds S] "
+                           "[--pause-ramp S] [--min-pause S] [--contact-speed X] "
                            "[--contact-height X] [--min-node S] [--max-node S] "
                            "[--temperature X]\n");
       return 2;

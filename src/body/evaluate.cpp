@@ -381,6 +381,11 @@ std::vector<double> join_times(const MotionDatabase& db, const RetrievalPlan& pl
     const bool continues = a.take == b.take && a.first_frame + before.node_frames == b.first_frame;
     if (!continues) joins.push_back(now.start_seconds);
   }
+  // Where the motion calmed in a pause resumes (synthesis blends the lag away there).
+  for (const Pause& pause : plan.pauses)
+    if (pause.end_seconds < plan.duration_seconds) joins.push_back(pause.end_seconds);
+  std::sort(joins.begin(), joins.end());
+  joins.erase(std::unique(joins.begin(), joins.end()), joins.end());
   return joins;
 }
 

@@ -42,6 +42,7 @@ void check_options(const RetrievalOptions& o) {
   check_option("retrieval", "level_weight", o.level_weight, 0.0, 1.0);
   check_option("retrieval", "max_stroke_shift_seconds", o.max_stroke_shift_seconds, 0.0, 0.5);
   check_option("retrieval", "beat_sigma_seconds", o.beat_sigma_seconds, 0.0, 1.0, true);
+  check_option("retrieval", "min_pause_seconds", o.min_pause_seconds, 0.0, 10.0);
   check_option("retrieval", "stroke_tolerance_seconds", o.stroke_tolerance_seconds, 0.0, 10.0,
                true);
 }
@@ -147,6 +148,7 @@ class Search {
   }
 
   RetrievalPlan run();
+  std::vector<Pause> pauses() const;
 
  private:
   void prepare_lengths();
@@ -210,7 +212,7 @@ class Search {
   std::vector<std::vector<int>> lengths_;  // per node: slot lengths in frames
   std::vector<double> envelope_, envelope_cum_;
   double silence_level_ = 0.0;
-  bool any_sound_ = false;
+  bool any_sound_ = false, has_envelope_ = false;
   std::vector<std::array<double, kBins>> node_bins_;  // centred, unit norm (or zero: flat)
   std::vector<double> onset_kernel_;         // kOnsetKernelResolution samples per speech frame
   std::vector<double> nearest_onset_;        // same samples: the nearest onset, speech frames
@@ -268,6 +270,7 @@ void Search::prepare_envelope(const std::vector<float>& envelope) {
       sum += v;
     }
   }
+  has_envelope_ = !envelope.empty();
   envelope_cum_ = prefix_sums(envelope_);
   const double mean = sum / speech_frames_;
   any_sound_ = mean > 0.0;
@@ -351,12 +354,8 @@ void Search::prepare_nodes() {
   node_bins_.resize(u(node_count_));
   idle_cost_.resize(u(node_count_));
   node_levels_.resize(u(node_count_));
-  float strongest = 0.0f;
   double average = 0.0;
-  for (const MotionNode& node : db_.nodes) {
-    strongest = std::max(strongest, node.mean_strength);
-    average += node.mean_strength;
-  }
+  for (const MotionNode& node : db_.nodes) average += node.mean_strength;
   average /= node_count_;
   for (int n = 0; n < node_count_; ++n) {
     const auto curve = db_.node_strength(n);
@@ -370,7 +369,7 @@ void Search::prepare_nodes() {
     const double norm = centre(bins, mean);
     for (double& b : bins) b = norm > kFlatCurveNorm ? b / norm : 0.0;
     idle_cost_[u(n)] =
-        strongest > 0.0f ? static_cast<double>(db_.nodes[u(n)].mean_strength / strongest) : 0.0;
+        average > 0.0 ? std::min(1.0, db_.nodes[u(n)].mean_strength / (kIdleScale * average)) : 0.0;
   }
 }
 
@@ -562,6 +561,7 @@ RetrievalPlan Search::run() {
   for (const Cue& c : cues_)
     if (!c.kind) plan.fallback_cues.push_back(c.index);
   std::sort(plan.fallback_cues.begin(), plan.fallback_cues.end());
+  plan.pauses = pauses();
   for (const Step& step : steps) {
     const int frames = db_.nodes[u(step.node)].frame_count();
     PlannedNode p;
@@ -586,6 +586,25 @@ RetrievalPlan Search::run() {
     plan.nodes.push_back(p);
   }
   return plan;
+}
+
+std::vector<Pause> Search::pauses() const {
+  std::vector<Pause> out;
+  if (!has_envelope_) return out;
+  if (!any_sound_) return {{0.0, duration_}};
+  const int shortest = static_cast<int>(std::ceil(options_.min_pause_seconds * fps_ - 1e-9));
+  for (int f = 0; f < speech_frames_;) {
+    if (envelope_[u(f)] >= silence_level_) {
+      ++f;
+      continue;
+    }
+    int end = f;
+    while (end < speech_frames_ && envelope_[u(end)] < silence_level_) ++end;
+    if (end - f >= std::max(1, shortest))
+      out.push_back({f / fps_, end >= speech_frames_ ? duration_ : end / fps_});
+    f = end;
+  }
+  return out;
 }
 
 }  // namespace

@@ -56,6 +56,8 @@ void check_options(const SynthesisOptions& o) {
       o.lock_blend_seconds > kMaxLockBlendSeconds)
     fail("synthesis: lock_blend_seconds {} is outside [0, {}]", o.lock_blend_seconds,
          kMaxLockBlendSeconds);
+  check_option("synthesis", "pause_calm_seconds", o.pause_calm_seconds, 0.0, 5.0);
+  check_option("synthesis", "pause_ramp_seconds", o.pause_ramp_seconds, 0.0, 2.0);
 }
 
 void check_plan(const MotionDatabase& db, const RetrievalPlan& plan) {
@@ -63,6 +65,13 @@ void check_plan(const MotionDatabase& db, const RetrievalPlan& plan) {
   if (db.frames.empty() || db.nodes.empty()) fail("synthesis: the motion database has no frames");
   if (!std::isfinite(plan.duration_seconds) || plan.duration_seconds <= 0.0)
     fail("synthesis: plan duration {} s is not positive", plan.duration_seconds);
+  for (std::size_t i = 0; i < plan.pauses.size(); ++i) {
+    const Pause& p = plan.pauses[i];
+    if (!std::isfinite(p.start_seconds) || !std::isfinite(p.end_seconds) ||
+        p.end_seconds < p.start_seconds)
+      fail("synthesis: plan pause {} spans [{}, {}) s, not a time range", i, p.start_seconds,
+           p.end_seconds);
+  }
   for (std::size_t i = 0; i < plan.nodes.size(); ++i) {
     const PlannedNode& p = plan.nodes[i];
     if (p.node < 0 || p.node >= static_cast<int>(db.nodes.size()))
@@ -109,31 +118,79 @@ double ramp(int k, int frames) {
 // 1 at k = 0, falling smoothly to 0 at k = window (0 throughout for an empty window).
 double decay(int k, int window) { return window <= 0 ? 0.0 : 1.0 - ramp(k, window); }
 
-struct Offset {
-  std::vector<Quat> rotations;
-  std::vector<Vec3> translations;
+// An inertialization: where the output must go on from the motion that played so far (its last
+// pose and per-frame step) and become a new motion (whose first two poses are given), the
+// difference per joint (rotation as quaternion log, translation) and the difference of their
+// steps, so that the offset added to the new motion starts at the difference with the step
+// difference as its rate and decays to zero by the quintic whose value, rate and acceleration
+// vanish at the window's end: pose, velocity and acceleration stay continuous. The rate's part
+// along the difference is bounded (kMaxClosingRate, kMaxOpeningRate), so the blend does not
+// swing far past either motion.
+struct Inertialization {
+  std::vector<Vec3> rotation, rotation_step, translation, translation_step;
 };
 
-Offset offset_between(const Pose& target, const Pose& source) {
-  Offset d;
-  d.rotations.resize(target.rotations.size());
-  d.translations.resize(target.translations.size());
-  for (std::size_t j = 0; j < target.rotations.size(); ++j) {
-    d.rotations[j] =
-        (target.rotations[j] *
-         motion::same_hemisphere(source.rotations[j], target.rotations[j]).inverse()).normalized();
-    d.translations[j] = target.translations[j] - source.translations[j];
+// With rate r (per window) along the offset x, x * fall(s) + r * rate(s) stays above 0 for
+// r >= -kMaxClosingRate * x (the least of fall(s) / rate(s) over the window is 2.5), and below
+// 1.5 x for r <= kMaxOpeningRate * x: the blend never swings past the new motion, and past the
+// old one by at most half the offset (unbounded, the swing bent knees backwards at joins of
+// straight-legged steps).
+constexpr double kMaxClosingRate = 2.5;
+constexpr double kMaxOpeningRate = 3.0;
+
+Vec3 closing_step(const Vec3& offset, const Vec3& step, int window) {
+  const double size = offset.norm();
+  if (size <= 0.0 || window <= 0) return Vec3::Zero();
+  const Vec3 direction = offset / size;
+  const double along = step.dot(direction);
+  const double bounded =
+      std::clamp(along, -kMaxClosingRate * size / window, kMaxOpeningRate * size / window);
+  return step + (bounded - along) * direction;
+}
+
+Inertialization inertialize(const Pose& before, const Pose& last, const Pose& first,
+                            const Pose& second, int window) {
+  const Pose continued = extrapolate(before, last);
+  Inertialization d;
+  const std::size_t joints = last.rotations.size();
+  d.rotation.resize(joints);
+  d.rotation_step.resize(joints);
+  d.translation.resize(joints);
+  d.translation_step.resize(joints);
+  for (std::size_t j = 0; j < joints; ++j) {
+    const Quat offset = continued.rotations[j] *
+                        motion::same_hemisphere(first.rotations[j], continued.rotations[j]).inverse();
+    d.rotation[j] = motion::quat_log(motion::same_hemisphere(offset, Quat::Identity()));
+    const Quat old_step =
+        last.rotations[j] * motion::same_hemisphere(before.rotations[j], last.rotations[j]).inverse();
+    const Quat new_step =
+        second.rotations[j] * motion::same_hemisphere(first.rotations[j], second.rotations[j]).inverse();
+    d.rotation_step[j] = closing_step(
+        d.rotation[j],
+        motion::quat_log(motion::same_hemisphere(old_step, Quat::Identity())) -
+            motion::quat_log(motion::same_hemisphere(new_step, Quat::Identity())),
+        window);
+    d.translation[j] = continued.translations[j] - first.translations[j];
+    d.translation_step[j] = closing_step(d.translation[j],
+                                         (last.translations[j] - before.translations[j]) -
+                                             (second.translations[j] - first.translations[j]),
+                                         window);
   }
   return d;
 }
 
-void add_offset(const Offset& d, double weight, Pose& pose) {
-  if (weight <= 0.0) return;
+// The offset of frame k (from 0) of a window of `window` frames added to `pose`.
+void apply_inertialization(const Inertialization& d, int k, int window, Pose& pose) {
+  if (k >= window) return;
+  const double s = static_cast<double>(k) / window;
+  const double s3 = s * s * s;
+  const double value = 1.0 - s3 * (10.0 - 15.0 * s + 6.0 * s * s);  // the smootherstep's fall
+  const double rate = (s - s3 * (6.0 - 8.0 * s + 3.0 * s * s)) * window;
   for (std::size_t j = 0; j < pose.rotations.size(); ++j) {
     pose.rotations[j] =
-        (motion::slerp_shortest(Quat::Identity(), d.rotations[j], weight) * pose.rotations[j])
+        (motion::quat_exp(value * d.rotation[j] + rate * d.rotation_step[j]) * pose.rotations[j])
             .normalized();
-    pose.translations[j] += weight * d.translations[j];
+    pose.translations[j] += value * d.translation[j] + rate * d.translation_step[j];
   }
 }
 
@@ -207,6 +264,43 @@ std::vector<Vec3> lock_offsets(const std::vector<Vec3>& position, const std::vec
     offset[u(f)] = carried + ramp(f - phase_start, blend) * (locked - carried);
   }
   return offset;
+}
+
+// Calm in pauses: inside each pause, each joint's local rotation and translation follow the
+// motion through a first-order low pass whose rate per frame eases from 1 (the motion itself)
+// down to 1 - exp(-1 / (pause_calm_seconds * fps)) over the ramp after the pause starts: a
+// slower, lagging copy. Where the pause ends, the motion resumes by inertialization over the
+// ramp, as at a join.
+void calm_in_pauses(const RetrievalPlan& plan, const SynthesisOptions& options, motion::Clip& clip) {
+  const int count = clip.frame_count();
+  if (options.pause_calm_seconds <= 0.0 || count < 2) return;
+  const double fps = clip.frame_rate;
+  const double calm_rate = 1.0 - std::exp(-1.0 / (options.pause_calm_seconds * fps));
+  const int ramp_frames = static_cast<int>(std::lround(options.pause_ramp_seconds * fps));
+  for (const Pause& pause : plan.pauses) {
+    const int first = std::clamp(
+        static_cast<int>(std::ceil(pause.start_seconds * fps - kFrameTimeEpsilon)), 1, count);
+    const int end = std::clamp(
+        static_cast<int>(std::ceil(pause.end_seconds * fps - kFrameTimeEpsilon)), first, count);
+    if (end <= first) continue;
+    motion::Pose state = clip.frames[u(first - 1)];
+    for (int f = first; f < end; ++f) {
+      const double rate = 1.0 - ramp(f - first + 1, ramp_frames) * (1.0 - calm_rate);
+      motion::Pose& pose = clip.frames[u(f)];
+      for (std::size_t j = 0; j < pose.rotations.size(); ++j) {
+        state.rotations[j] = motion::slerp_shortest(state.rotations[j], pose.rotations[j], rate);
+        state.translations[j] += rate * (pose.translations[j] - state.translations[j]);
+      }
+      pose = state;
+    }
+    if (end >= count) continue;
+    // Resume: inertialization from the calmed motion back into the retrieved one.
+    const Inertialization lag =
+        inertialize(clip.frames[u(end - 2)], clip.frames[u(end - 1)], clip.frames[u(end)],
+                    clip.frames[u(std::min(end + 1, count - 1))], ramp_frames);
+    const int stop = std::min(count, end + ramp_frames);
+    for (int f = end; f < stop; ++f) apply_inertialization(lag, f - end, ramp_frames, clip.frames[u(f)]);
+  }
 }
 
 void lock_feet(const MotionDatabase& db, const SynthesisOptions& options, motion::Clip& clip) {
@@ -333,17 +427,20 @@ motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& pl
       align.position = target.position - align.rotation * from.position;
       for (Pose& pose : poses) apply_root_transform(db.skeleton, align, pose);
 
-      // Offset blend towards the previous motion continued one frame.
+      // Inertialization from the previous motion into this node's.
       const Pose& before = out.frame_count() >= 2 ? out.frames[out.frames.size() - 2] : last;
-      const Offset d = offset_between(extrapolate(before, last), poses.front());
+      const Inertialization d =
+          inertialize(before, last, poses.front(), poses.size() >= 2 ? poses[1] : poses.front(),
+                      window);
       for (int k = 0; k < static_cast<int>(poses.size()) && k < window; ++k)
-        add_offset(d, decay(k, window), poses[u(k)]);
+        apply_inertialization(d, k, window, poses[u(k)]);
     }
     for (Pose& pose : poses) out.frames.push_back(std::move(pose));
   }
   // A plan whose slots end before its duration: hold the last pose.
   while (out.frame_count() < total) out.frames.push_back(out.frames.back());
 
+  calm_in_pauses(plan, options, out);
   if (options.foot_locking) lock_feet(db, options, out);
   return out;
 }

@@ -162,6 +162,9 @@ nlohmann::ordered_json plan_json(const BodyPerformance& body, const Analysis& an
   }
   auto& fallback = plan["beat_fallback"] = nlohmann::ordered_json::array();
   for (std::size_t cue : body.plan.fallback_cues) fallback.push_back(body.cue_tags.at(cue));
+  auto& pauses = plan["pauses"] = nlohmann::ordered_json::array();
+  for (const auto& pause : body.plan.pauses)
+    pauses.push_back({{"start", rounded(pause.start_seconds)}, {"end", rounded(pause.end_seconds)}});
   return plan;
 }
 

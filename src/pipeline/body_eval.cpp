@@ -70,6 +70,21 @@ BodyPlanSummary read_body_plan(const nlohmann::json& performance, const std::str
     if (!semantic) fail("{} has unknown kind '{}'", where, kind);
     summary.gestures.push_back({*semantic, number(node, "stroke", where)});
   }
+  // Where the motion calmed in a pause resumes: a transition too (body::join_times).
+  if (plan.contains("pauses")) {
+    if (!plan["pauses"].is_array()) fail("{}: body.plan.pauses is not an array", source);
+    const double end = nodes.empty() ? 0.0 : number(nodes.back(), "end", source + ": body.plan.nodes.back()");
+    for (std::size_t i = 0; i < plan["pauses"].size(); ++i) {
+      const std::string where = fmt::format("{}: body.plan.pauses[{}]", source, i);
+      const auto& pause = plan["pauses"][i];
+      if (!pause.is_object()) fail("{} is not an object", where);
+      const double pause_end = number(pause, "end", where);
+      if (number(pause, "start", where) > pause_end) fail("{} ends before it starts", where);
+      if (pause_end < end) summary.joins.push_back(pause_end);
+    }
+    std::sort(summary.joins.begin(), summary.joins.end());
+    summary.joins.erase(std::unique(summary.joins.begin(), summary.joins.end()), summary.joins.end());
+  }
   std::vector<bool> fallback;
   if (plan.contains("beat_fallback") && plan["beat_fallback"].is_array())
     for (const auto& index : plan["beat_fallback"]) {

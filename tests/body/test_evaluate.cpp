@@ -226,6 +226,10 @@ TEST(SemanticCoverage, PlanGivesStrokesInOutputTime) {
   db.nodes[0].first_frame = 30;
   db.nodes[0].end_frame = 60;
   EXPECT_THAT(join_times(db, plan), ::testing::ElementsAre(2.2));
+  // Where a pause ends inside the speech the calmed motion resumes: a transition too.
+  plan.duration_seconds = 2.4;
+  plan.pauses = {{0.2, 0.7}, {2.0, 2.4}};
+  EXPECT_THAT(join_times(db, plan), ::testing::ElementsAre(0.7, 2.2));
 }
 
 TEST(TransitionRoughness, SmoothClipWithFakeJoinsIsNotRough) {

@@ -174,18 +174,43 @@ TEST_F(Retrieval, SilenceGetsCalmMotion) {
   std::fill(input.onset_envelope.begin() + 120, input.onset_envelope.begin() + 240, 0.0f);
   const RetrievalPlan plan = retrieve_motion(*db_, input);
   expect_valid(*db_, plan, 12.0);
-  float strongest = 0.0f;
-  for (const MotionNode& node : db_->nodes) strongest = std::max(strongest, node.mean_strength);
+  double average = 0.0;
+  for (const MotionNode& node : db_->nodes) average += node.mean_strength;
+  average /= static_cast<double>(db_->nodes.size());
   constexpr double kIdleCostTolerance = 1e-6;
   int silent_slots = 0;
   for (const PlannedNode& p : plan.nodes)
     if (p.start_seconds >= 4.0 && p.end_seconds <= 8.0) {
-      ++silent_slots;  // rhythm cost of a silent slot: mean strength over the strongest node's
+      ++silent_slots;  // rhythm cost of a silent slot: mean strength over kIdleScale x the mean
       EXPECT_NEAR(p.rhythm_cost,
-                  db_->nodes[static_cast<std::size_t>(p.node)].mean_strength / strongest,
+                  std::min(1.0, db_->nodes[static_cast<std::size_t>(p.node)].mean_strength /
+                                    (kIdleScale * average)),
                   kIdleCostTolerance);
     }
   EXPECT_GE(silent_slots, 1);
+}
+
+TEST_F(Retrieval, PlanListsThePausesOfTheSpeech) {
+  // Syllable pulses (their troughs, 0.22 s, are shorter than a pause) with 4 s of silence.
+  RetrievalInput input = speech(12.0);
+  std::fill(input.onset_envelope.begin() + 120, input.onset_envelope.begin() + 240, 0.0f);
+  const double frame = 1.0 / db_->frame_rate;
+  const RetrievalPlan plan = retrieve_motion(*db_, input);
+  ASSERT_EQ(plan.pauses.size(), 1u);
+  // The pause starts in the trough before the silence (the pulse before frame 120 has faded).
+  EXPECT_LE(plan.pauses[0].start_seconds, 4.0);
+  EXPECT_GE(plan.pauses[0].start_seconds, 4.0 - 0.4);
+  EXPECT_NEAR(plan.pauses[0].end_seconds, 8.0, frame);
+  // Longer than any pause asked for: none; no envelope: none; a silent speech is one pause.
+  RetrievalOptions options;
+  options.min_pause_seconds = 5.0;
+  EXPECT_TRUE(retrieve_motion(*db_, input, options).pauses.empty());
+  EXPECT_TRUE(retrieve_motion(*db_, {12.0, {}, {}, {}}).pauses.empty());
+  std::fill(input.onset_envelope.begin(), input.onset_envelope.end(), 0.0f);
+  const RetrievalPlan silent = retrieve_motion(*db_, input);
+  ASSERT_EQ(silent.pauses.size(), 1u);
+  EXPECT_EQ(silent.pauses[0].start_seconds, 0.0);
+  EXPECT_EQ(silent.pauses[0].end_seconds, 12.0);
 }
 
 // Strength peaks of a planned node's motion, in speech seconds (local maxima within +-3 frames).
@@ -294,6 +319,12 @@ TEST_F(Retrieval, BadInputsAreClearErrors) {
                 retrieve_motion(*db_, speech(5.0), options);
               }),
               HasSubstr("option max_warp = 3 is outside [1, 2]"));
+  EXPECT_THAT(test::error_of([] {
+                RetrievalOptions options;
+                options.min_pause_seconds = -1.0;
+                retrieve_motion(*db_, speech(5.0), options);
+              }),
+              HasSubstr("min_pause_seconds"));
   // An envelope one frame off (rounding) is accepted.
   RetrievalInput input = speech(5.0);
   input.onset_envelope.push_back(0.5f);

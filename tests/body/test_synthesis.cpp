@@ -32,6 +32,9 @@ constexpr double kRotationJumpFactor = 2.0;
 // Same bound over the whole blend window after a join (the decaying offset adds to the motion).
 constexpr double kBlendWindowFactor = 3.0;
 constexpr double kPercentile = 0.99;
+// Calm in pauses: the mean rotation step inside a pause is at most this share of the retrieved
+// motion's.
+constexpr double kCalmFraction = 0.5;
 // With foot locking a contact foot's horizontal speed falls to (nearly) zero: at most this
 // fraction of its speed without locking.
 constexpr double kLockedSkatingFraction = 0.1;
@@ -296,6 +299,57 @@ TEST_F(Synthesis, RootAndRotationsAreContinuousAtJoins) {
       worst_window, p99, worst_join / p99, worst_window / p99);
 }
 
+TEST_F(Synthesis, MotionCalmsInPausesAndResumesSmoothly) {
+  // 12 s of syllable pulses with silence from 4 to 8 s: the plan's one pause.
+  RetrievalInput input;
+  input.duration_seconds = 12.0;
+  input.onset_envelope = test::pulse_envelope(12.0, db_->frame_rate, 2.5);
+  std::fill(input.onset_envelope.begin() + 120, input.onset_envelope.begin() + 240, 0.0f);
+  const RetrievalPlan p = retrieve_motion(*db_, input);
+  ASSERT_EQ(p.pauses.size(), 1u);
+  SynthesisOptions calm, lively;
+  lively.pause_calm_seconds = 0.0;
+  calm.foot_locking = lively.foot_locking = false;  // compare the motion itself
+  const motion::Clip a = synthesize_motion(*db_, p, calm);
+  const motion::Clip b = synthesize_motion(*db_, p, lively);
+  const double fps = a.frame_rate;
+  const int first = static_cast<int>(std::ceil(p.pauses[0].start_seconds * fps - 1e-9));
+  const int end = static_cast<int>(std::ceil(p.pauses[0].end_seconds * fps - 1e-9));
+  const int ramp = static_cast<int>(std::lround(calm.pause_ramp_seconds * fps));
+  // Before the pause: the same motion.
+  for (int f = 0; f < first; ++f)
+    ASSERT_LT(max_rotation_step(a.frames[static_cast<std::size_t>(f)],
+                                b.frames[static_cast<std::size_t>(f)]), 1e-9) << "frame " << f;
+  // Inside it (after the ease-in): much less motion.
+  const auto steps = [&](const motion::Clip& c, int from, int to) {
+    double sum = 0.0;
+    for (int f = from; f < to; ++f)
+      sum += max_rotation_step(c.frames[static_cast<std::size_t>(f - 1)], c.frames[static_cast<std::size_t>(f)]);
+    return sum / (to - from);
+  };
+  const double calmed = steps(a, first + ramp, end), original = steps(b, first + ramp, end);
+  std::printf("rotation step in the pause: %.3g deg/frame calmed, %.3g as retrieved\n", calmed, original);
+  ASSERT_GT(original, 0.0);
+  EXPECT_LE(calmed, kCalmFraction * original);
+  // Where it ends the motion resumes without a jump: steps as small as in-clip ones at joins.
+  std::vector<double> rotation_steps;
+  for (int n = 0; n < static_cast<int>(db_->nodes.size()); ++n) {
+    const motion::Clip c = node_clip(*db_, n);
+    for (int f = 1; f < c.frame_count(); ++f)
+      rotation_steps.push_back(max_rotation_step(c.frames[static_cast<std::size_t>(f - 1)],
+                                                 c.frames[static_cast<std::size_t>(f)]));
+  }
+  const double p99 = percentile(rotation_steps, kPercentile);
+  for (int f = end; f <= end + ramp && f < a.frame_count(); ++f)
+    EXPECT_LE(max_rotation_step(a.frames[static_cast<std::size_t>(f - 1)], a.frames[static_cast<std::size_t>(f)]),
+              kBlendWindowFactor * p99)
+        << "frame " << f;
+  // After the resume: the retrieved motion again.
+  for (int f = end + ramp; f < a.frame_count(); ++f)
+    ASSERT_LT(max_rotation_step(a.frames[static_cast<std::size_t>(f)],
+                                b.frames[static_cast<std::size_t>(f)]), 1e-6) << "frame " << f;
+}
+
 TEST_F(Synthesis, FootLockingPinsContactFeet) {
   const RetrievalPlan p = plan(20.0);
   SynthesisOptions locked, free;
@@ -408,6 +462,14 @@ TEST_F(Synthesis, BadInputsAreClearErrors) {
   bad.lock_blend_seconds = 1.5;
   EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
               HasSubstr("lock_blend_seconds"));
+  bad = {};
+  bad.pause_calm_seconds = 6.0;
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
+              HasSubstr("pause_calm_seconds"));
+  bad = {};
+  bad.pause_ramp_seconds = -1.0;
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
+              HasSubstr("pause_ramp_seconds"));
 
   RetrievalPlan wrong = p;
   wrong.nodes.front().node = static_cast<int>(db_->nodes.size());
@@ -415,6 +477,10 @@ TEST_F(Synthesis, BadInputsAreClearErrors) {
   wrong = p;
   wrong.nodes.front().warp = 0.0;
   EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, wrong); }), HasSubstr("warp"));
+  wrong = p;
+  wrong.pauses = {{2.0, 1.0}};
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, wrong); }),
+              HasSubstr("plan pause 0 spans [2, 1) s"));
   wrong = p;
   wrong.duration_seconds = 0.0;
   EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, wrong); }), HasSubstr("duration"));

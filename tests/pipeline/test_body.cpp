@@ -8,6 +8,7 @@
 
 #include "../body/body_test_support.hpp"
 #include "orate/pipeline/animate.hpp"
+#include "orate/pipeline/body_eval.hpp"
 #include "test_data.hpp"
 
 namespace orate::pipeline {
@@ -125,6 +126,11 @@ TEST_F(BodyStage, AnimateAddsBodyMotionThatPerformsTheText) {
   for (const auto& node : nodes)
     names_thanks |= node["kind"] == "thanks" && node.contains("word") && node["word"] == "Thank";
   EXPECT_TRUE(names_thanks) << nodes.dump();
+  const auto& pauses = json["body"]["plan"]["pauses"];
+  ASSERT_TRUE(pauses.is_array());
+  ASSERT_EQ(pauses.size(), body.plan.pauses.size());
+  for (std::size_t i = 0; i < pauses.size(); ++i)
+    EXPECT_NEAR(pauses[i]["end"].get<double>(), body.plan.pauses[i].end_seconds, 1e-3);
 
   // The same analysis with the same seed: the same motion; another seed: another motion.
   // (espeak-ng's samples differ slightly between syntheses in one process, so the analysis is
@@ -144,6 +150,22 @@ TEST_F(BodyStage, AnimateAddsBodyMotionThatPerformsTheText) {
     }
   EXPECT_EQ(same_diff, 0.0);
   EXPECT_GT(other_diff, 0.0);
+}
+
+TEST(BodyPlanJson, PauseEndsInsideTheSpeechAreJoins) {
+  auto performance = nlohmann::json::parse(R"({"body": {"plan": {
+      "nodes": [
+        {"start": 0, "end": 1, "source": "a", "first_frame": 0, "end_frame": 30, "kind": "beat", "stroke": 0.5},
+        {"start": 1, "end": 2.5, "source": "a", "first_frame": 30, "end_frame": 75, "kind": "beat", "stroke": 1.7}],
+      "pauses": [{"start": 0.5, "end": 0.9}, {"start": 2.0, "end": 2.5}]}}})");
+  // The second node continues its take: no join there; the last pause ends with the speech.
+  EXPECT_THAT(read_body_plan(performance, "p.json").joins, ::testing::ElementsAre(0.9));
+  performance["body"]["plan"]["pauses"][0]["start"] = 1.0;
+  EXPECT_THAT(body::test::error_of([&] { read_body_plan(performance, "p.json"); }),
+              HasSubstr("p.json: body.plan.pauses[0] ends before it starts"));
+  performance["body"]["plan"]["pauses"] = 3;
+  EXPECT_THAT(body::test::error_of([&] { read_body_plan(performance, "p.json"); }),
+              HasSubstr("p.json: body.plan.pauses is not an array"));
 }
 
 TEST_F(BodyStage, NoDatabaseNoBody) {

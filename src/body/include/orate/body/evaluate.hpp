@@ -174,9 +174,10 @@ RhythmScores rhythm_alignment(const motion::Clip& clip, const motion::BoneMap& b
 std::vector<PerformedGesture> performed_gestures(const MotionDatabase& db,
                                                  const RetrievalPlan& plan);
 
-// Start times of the plan's transitions: every planned node after the first except those that
-// continue the previous node's take where it stopped (consecutive nodes of a take played in
-// full are one stretch of motion, not a join).
+// Times of the plan's transitions, in order: the start of every planned node after the first
+// except those that continue the previous node's take where it stopped (consecutive nodes of a
+// take played in full are one stretch of motion, not a join), and the end of every pause inside
+// the speech (where synthesis blends the calmed motion back into the retrieved one).
 std::vector<double> join_times(const MotionDatabase& db, const RetrievalPlan& plan);
 
 SemanticCoverage semantic_coverage(std::span<const SemanticCue> tags,

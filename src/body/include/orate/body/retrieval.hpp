@@ -27,7 +27,9 @@
 // kLevelScale, capped at 1), weighted level_weight against shape; and, with onsets, beat_weight
 // of (1 - mean over the node's strength peaks of exp(-d^2 / 2 beat_sigma^2)), d from the warped
 // peak to the nearest onset. In a silent slot C_r is the node's mean strength relative to the
-// database's strongest node, so silence gets idle motion.
+// nodes' mean strength times kIdleScale (capped at 1), so silence gets idle motion. The plan
+// also lists the speech's pauses (the envelope below kSilenceFraction of its mean for at least
+// min_pause_seconds), where synthesis calms the motion.
 // A seed adds Gumbel noise (scaled by `temperature`) to every candidate slot's cost: the same
 // seed gives the same plan, another seed another near-optimal one. The body module does not
 // depend on audio: the caller computes the envelope (onset strength with accents) itself.
@@ -58,6 +60,11 @@ inline constexpr double kUnrequestedGestureCost = 2.0;
 inline constexpr double kOverrunCost = 1.0;
 // A slot is silent when its envelope's mean is below this fraction of the whole envelope's mean.
 inline constexpr double kSilenceFraction = 0.2;
+// C_r of a node in a silent slot: its mean strength over this many times the nodes' mean
+// strength, capped at 1 (1.5: a node of average strength costs 2/3 of a second of mismatch per
+// second; the database's strongest one used to set the scale, and let strong motion through
+// pauses for a third of that).
+inline constexpr double kIdleScale = 1.5;
 // The envelope may differ from round(duration * frame_rate) by this many frames (rounding).
 inline constexpr int kEnvelopeLengthSlackFrames = 2;
 
@@ -86,8 +93,8 @@ struct RetrievalOptions {
   // Weight of the semantic cost; [0, 100]. Default 2 (as lambda_t: a stroke one tolerance off
   // weighs as much as a just-acceptable join).
   double lambda_s = 2.0;
-  // Weight of the rhythm cost; [0, 100]. Default 3.
-  double lambda_r = 3.0;
+  // Weight of the rhythm cost; [0, 100]. Default 4.5.
+  double lambda_r = 4.5;
   // Seed of the Gumbel noise; any value. Default 0.
   std::uint64_t seed = 0;
   // Diversity temperature: scale of the (centred) Gumbel noise added to each candidate slot's
@@ -104,8 +111,8 @@ struct RetrievalOptions {
   double stroke_tolerance_seconds = 0.3;
   // Share of the rhythm cost that is stroke alignment (the node's strength peaks, warped into
   // the slot, against the speech onsets) rather than envelope correlation; [0, 1]. Used only
-  // with onsets. Default 0.5.
-  double beat_weight = 0.5;
+  // with onsets. Default 0.3.
+  double beat_weight = 0.3;
   // Share of the remaining (envelope) rhythm cost that is level matching (the node's strength
   // curve relative to the nodes' mean against the slot's envelope relative to the speech's
   // sounding mean, RMS difference over the bins) rather than shape correlation; [0, 1].
@@ -117,6 +124,13 @@ struct RetrievalOptions {
   // Largest move of a node's stroke onto its cue or the nearest onset by the stroke anchor
   // (PlannedNode::stroke_seconds); [0, 0.5] s (0: uniform warps only). Default 0.15.
   double max_stroke_shift_seconds = 0.15;
+  // Shortest pause listed in the plan (RetrievalPlan::pauses); [0, 10] s. Default 0.25.
+  double min_pause_seconds = 0.25;
+};
+
+// A pause of the speech: [start_seconds, end_seconds).
+struct Pause {
+  double start_seconds = 0.0, end_seconds = 0.0;
 };
 
 // One slot of the plan: a database node played time-warped over [start_seconds, end_seconds).
@@ -157,6 +171,10 @@ struct RetrievalPlan {
   double total_cost = 0.0;  // C of the chosen path (weighted, without the noise)
   // Cues whose kind the database lacks (or SemanticKind::clip): retrieved as beat gestures.
   std::vector<std::size_t> fallback_cues;
+  // The speech's pauses, in time order: stretches of at least min_pause_seconds where the
+  // envelope stays below kSilenceFraction of its mean (all of the speech when it is silent; none
+  // without an envelope). Synthesis calms the motion there.
+  std::vector<Pause> pauses;
 };
 
 // Throws orate::Error on a database without nodes, a non-positive duration, a cue outside the

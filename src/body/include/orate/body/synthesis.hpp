@@ -15,11 +15,12 @@
 // - Root alignment: each node after the first is moved on the ground plane and turned about the up
 //   axis (its roots' translation and rotation) so that its first frame's heading frame (hips on the
 //   ground, facing) coincides with the previous output frame's.
-// - Blend: at a join the difference between the previous node's motion extrapolated one frame
-//   (its last per-frame step repeated) and the next node's first frame (per joint: local rotation
-//   and translation) is added to the next node and decays to zero over blend_seconds with a
-//   smootherstep, so poses and the root stay continuous and the join frame continues the previous
-//   node's velocity (an inertialization-style offset blend).
+// - Blend (inertialization): at a join the difference between the previous node's motion
+//   extrapolated one frame (its last per-frame step repeated) and the next node's first frame
+//   (per joint: local rotation as a quaternion log, and translation), with the difference of
+//   their per-frame steps as its rate, is added to the next node and decays to zero over
+//   blend_seconds by the quintic whose value, rate and acceleration vanish at the window's end:
+//   poses, the root and their velocities stay continuous.
 // - Foot locking: a foot is in contact from a frame where it lies within contact_height (leg
 //   lengths) of the floor (the lower of the feet's 5th-percentile heights) and moves slower than
 //   contact_speed (leg lengths per second) until it rises or speeds past 1.5 times those
@@ -28,6 +29,11 @@
 //   both touch), then (leg_ik) two-bone IK holds each foot at its position at the contact's start
 //   (horizontally; its height stays its own), keeping the foot's world orientation, with the lock
 //   eased in and out over lock_blend_seconds.
+// - Calm in pauses (before foot locking): inside each of the plan's pauses every joint's local
+//   rotation and translation follow the motion through a first-order low pass of time constant
+//   pause_calm_seconds, eased in over pause_ramp_seconds after the pause starts: a slower,
+//   lagging copy, so the gestures settle while the speaker is silent, as a speaker's do. Where the pause ends the motion resumes by the same inertialization as a join,
+//   over pause_ramp_seconds (docs/motion-db.md).
 #pragma once
 
 #include "orate/body/motion_database.hpp"
@@ -40,8 +46,9 @@ struct SynthesisOptions {
   // Output frame rate; 0 means the database's. Otherwise (0, 1000]. Default 0.
   double frame_rate = 0.0;
   // Blend window at each join, seconds; [0, 2] (0: root alignment only, no pose blend).
-  // Default 0.3 (0.2 left joins up to 1.67x the in-clip jerk on ZEGGS + Bandai: benchmarks.md).
-  double blend_seconds = 0.3;
+  // Default 0.4 (0.3 let the feet slide 0.36 cm/s against 0.20 on ZEGGS + Bandai:
+  // benchmarks.md).
+  double blend_seconds = 0.4;
   // Foot locking on or off. Default on.
   bool foot_locking = true;
   // Contact: foot height above the output's lowest foot height, in leg lengths; [0, 1].
@@ -59,6 +66,13 @@ struct SynthesisOptions {
   // Ease-in of a foot lock from the contact's start and ease-out after its end, seconds; [0, 1]
   // (0: one frame). Default 0.15.
   double lock_blend_seconds = 0.15;
+  // Calm in pauses: time constant of the low pass the motion follows inside a pause, seconds;
+  // [0, 5] (0: off). Default 0.3 (1 s held the motion so still that its resumes reached 1.9x
+  // the in-clip jerk on ZEGGS + Bandai: benchmarks.md).
+  double pause_calm_seconds = 0.3;
+  // Calm: ease-in after a pause starts, and the blend back into the motion after it ends,
+  // seconds; [0, 2]. Default 0.3.
+  double pause_ramp_seconds = 0.3;
 };
 
 // The plan as a clip on db.skeleton at options.frame_rate (or db.frame_rate) with
