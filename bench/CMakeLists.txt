@@ -66,6 +66,14 @@ if(TARGET orate_train)
   target_link_libraries(eval_lip_facegood PRIVATE orate::train)
   target_compile_definitions(eval_lip_facegood PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}")
   orate_apply_warnings(eval_lip_facegood)
+  # The learned upper face on held-out sentence groups: the committed weights through the Eigen
+  # runtime against the prosody targets (the corpus comes from orate::train, hence libtorch).
+  #   build/bench/eval_upper_face [--weights FILE] [--groups 008,009] [--seeds 11,12,13]
+  add_executable(eval_upper_face eval_upper_face.cpp)
+  target_link_libraries(eval_upper_face PRIVATE orate::train)
+  target_compile_definitions(eval_upper_face PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
+                                                     ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  orate_apply_warnings(eval_upper_face)
 endif()
 
 # The face beyond the lips (issue 6): intention expressions on the labelled text sets, blink

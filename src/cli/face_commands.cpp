@@ -28,12 +28,15 @@ constexpr std::size_t kMaxJsonBytes = 512u * 1024 * 1024;
 
 struct State {
   CLI::App* train_face = nullptr;
+  CLI::App* train_upper_face = nullptr;
   CLI::App* eval_face = nullptr;
   std::string pred, truth, alignment, report, channels = "mouth";
   double max_lag = 0.5;
   bool keep_times = false;
   std::string lip_model = "auto", lip_weights;
   std::optional<face::LipModel> loaded;
+  std::string upper_face_model;
+  std::optional<face::LearnedUpperFace> loaded_upper;
 };
 
 State& state() {
@@ -162,24 +165,24 @@ void run_eval_face(bool quiet) {
   if (!s.report.empty()) write_text_file(s.report, json.dump(2) + "\n");
 }
 
-[[noreturn]] void run_train_face() {
-  auto& s = state();
+// Runs `orate-train COMMAND ARGS` in place of this process.
+[[noreturn]] void run_trainer(const std::string& command, const CLI::App& parsed) {
   auto self = fs::read_symlink("/proc/self/exe");
   auto trainer = self.parent_path() / "orate-train";
   if (!fs::exists(trainer))
     fail(
-        "train face: {} is not there (the trainer is built only with libtorch: apt-get install "
+        "train {}: {} is not there (the trainer is built only with libtorch: apt-get install "
         "libtorch-dev libopenblas0-pthread, then rebuild; docs/training.md)",
-        trainer.string());
+        command, trainer.string());
   // OpenBLAS threads fight torch's on few cores (docs/dependencies.md); it reads this at load time.
   setenv("OPENBLAS_NUM_THREADS", "1", 0);
-  std::vector<std::string> args = {trainer.string(), "face"};
-  for (const auto& a : s.train_face->remaining()) args.push_back(a);
+  std::vector<std::string> args = {trainer.string(), command};
+  for (const auto& a : parsed.remaining()) args.push_back(a);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   execv(trainer.c_str(), argv.data());
-  fail("train face: cannot run {}: {}", trainer.string(), std::strerror(errno));
+  fail("train {}: cannot run {}: {}", command, trainer.string(), std::strerror(errno));
 }
 
 }  // namespace
@@ -194,6 +197,12 @@ void add_face_commands(CLI::App& app, CLI::App& eval) {
       "(docs/training.md)");
   s.train_face->prefix_command();
   s.train_face->set_help_flag();
+  s.train_upper_face = train->add_subcommand(
+      "upper-face",
+      "train the learned upper face; `orate train upper-face --help` lists its options "
+      "(docs/training.md)");
+  s.train_upper_face->prefix_command();
+  s.train_upper_face->set_help_flag();
   s.eval_face = eval.add_subcommand(
       "face",
       "compare a face track with a reference: per-channel Pearson r and MSE, lag, and "
@@ -225,6 +234,9 @@ void add_lip_model_options(CLI::App& command) {
       ->capture_default_str();
   command.add_option("--lip-weights", s.lip_weights,
                      "learned lip model weights (.olip; default: assets/models/lips.olip)");
+  command.add_option("--upper-face-model", s.upper_face_model,
+                     "learned upper-face weights (.oupf, orate train upper-face) instead of the "
+                     "prosody upper face");
 }
 
 void apply_lip_model_options(pipeline::AnimateRequest& request) {
@@ -236,11 +248,17 @@ void apply_lip_model_options(pipeline::AnimateRequest& request) {
     if (!s.loaded) s.loaded.emplace(face::LipModel::load(s.lip_weights));
     request.learned_lips = &*s.loaded;
   }
+  if (!s.upper_face_model.empty()) {
+    if (!s.loaded_upper) s.loaded_upper.emplace(face::LearnedUpperFace::load(s.upper_face_model));
+    request.face.upper_model = &*s.loaded_upper;
+  }
 }
 
 bool run_face_commands(bool quiet) {
   auto& s = state();
-  if (s.train_face && s.train_face->parsed()) run_train_face();
+  if (s.train_face && s.train_face->parsed()) run_trainer("face", *s.train_face);
+  if (s.train_upper_face && s.train_upper_face->parsed())
+    run_trainer("upper-face", *s.train_upper_face);
   if (s.eval_face && s.eval_face->parsed()) {
     run_eval_face(quiet);
     return true;

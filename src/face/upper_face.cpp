@@ -8,6 +8,7 @@
 
 #include "face_random.hpp"
 #include "orate/core/error.hpp"
+#include "pitch.hpp"
 
 namespace orate::face {
 
@@ -16,6 +17,7 @@ namespace {
 // Names the stage in option errors.
 constexpr const char* kWhat = "upper face";
 
+using detail::semitones;
 using detail::smoothstep;
 
 constexpr std::uint64_t kSalt = 0x55505045u;  // "UPPE"
@@ -74,22 +76,6 @@ double intention_at(const FaceCues& cues, std::string_view group, Seconds t) {
     best = std::max(best, cue.intensity * std::min(in, out));
   }
   return best;
-}
-
-// Pitch in semitones relative to the median of voiced frames; NaN where unvoiced.
-std::vector<double> semitones(const audio::Features& features) {
-  std::vector<double> voiced;
-  for (int i = 0; i < features.frame_count; ++i)
-    if (features.f0[i] > 0.0f && features.voicing[i] > 0.5f) voiced.push_back(features.f0[i]);
-  std::vector<double> out(static_cast<std::size_t>(features.frame_count),
-                          std::numeric_limits<double>::quiet_NaN());
-  if (voiced.empty()) return out;
-  std::nth_element(voiced.begin(), voiced.begin() + voiced.size() / 2, voiced.end());
-  const double median = voiced[voiced.size() / 2];
-  for (int i = 0; i < features.frame_count; ++i)
-    if (features.f0[i] > 0.0f && features.voicing[i] > 0.5f)
-      out[i] = 12.0 * std::log2(features.f0[i] / median);
-  return out;
 }
 
 int feature_frame(const audio::Features& features, Seconds t) {

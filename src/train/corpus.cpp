@@ -281,20 +281,33 @@ std::vector<Recording> read_facegood(const fs::path& dir, const face::LipModelCo
   return out;
 }
 
-std::vector<Recording> read_livelink_folder(const fs::path& dir,
-                                            const face::LipModelConfig& config) {
+std::vector<fs::path> livelink_captures(const fs::path& dir) {
   if (!fs::is_directory(dir)) fail("{}: not a folder", dir.string());
   std::vector<fs::path> csvs;
   for (const auto& entry : fs::directory_iterator(dir))
     if (ascii_lower(entry.path().extension().string()) == ".csv") csvs.push_back(entry.path());
   std::sort(csvs.begin(), csvs.end());
-  std::vector<Recording> out;
+  if (csvs.empty()) fail("{}: no .csv files", dir.string());
   for (const auto& csv : csvs) {
     auto wav = fs::path(csv).replace_extension(".wav");
     if (!fs::exists(wav)) fail("{}: no audio beside it ({} missing)", csv.string(), wav.string());
-    auto track = face::read_livelink_csv(csv);
-    // Live Link timecodes are times of day; the WAV starts with the first row.
-    track.start_time = 0.0;
+  }
+  return csvs;
+}
+
+face::FaceTrack read_livelink_capture(const fs::path& csv) {
+  auto track = face::read_livelink_csv(csv);
+  // Live Link timecodes are times of day; the WAV starts with the first row.
+  track.start_time = 0.0;
+  return track;
+}
+
+std::vector<Recording> read_livelink_folder(const fs::path& dir,
+                                            const face::LipModelConfig& config) {
+  std::vector<Recording> out;
+  for (const auto& csv : livelink_captures(dir)) {
+    auto wav = fs::path(csv).replace_extension(".wav");
+    auto track = read_livelink_capture(csv);
     // An alignment beside them (NAME.json from `orate align`) gives the phonemes.
     auto alignment = fs::path(csv).replace_extension(".json");
     std::optional<speech::SpeechTrack> phonemes;
@@ -302,12 +315,10 @@ std::vector<Recording> read_livelink_folder(const fs::path& dir,
     out.push_back(make_recording("livelink/" + csv.stem().string(), audio::load_audio(wav), track,
                                  phonemes ? &*phonemes : nullptr, config));
   }
-  if (out.empty()) fail("{}: no .csv files", dir.string());
   return out;
 }
 
-std::vector<Recording> synthetic_corpus(const face::LipModelConfig& config,
-                                        const SyntheticOptions& options) {
+std::vector<SyntheticUtterance> synthetic_utterances(const SyntheticOptions& options) {
   auto sentences = synthetic_sentences();
   std::size_t used =
       options.sentences > 0
@@ -316,7 +327,7 @@ std::vector<Recording> synthetic_corpus(const face::LipModelConfig& config,
   if (options.sentences_per_recording < 1) fail("synthetic corpus: sentences_per_recording < 1");
   if (options.voices.empty() || options.rates_wpm.empty() || options.pitches.empty())
     fail("synthetic corpus: give at least one voice, rate and pitch");
-  std::vector<Recording> out;
+  std::vector<SyntheticUtterance> out;
   int condition = 0;
   const auto group = static_cast<std::size_t>(options.sentences_per_recording);
   for (std::size_t begin = 0; begin < used; begin += group) {
@@ -326,19 +337,31 @@ std::vector<Recording> synthetic_corpus(const face::LipModelConfig& config,
     // Conditions rotate over the groups so every group is heard in every voice, at varied rates
     // and pitches, without the full product.
     for (std::size_t v = 0; v < options.voices.size(); ++v, ++condition) {
-      speech::TtsOptions tts;
-      tts.voice = options.voices[v];
-      tts.rate_wpm =
+      SyntheticUtterance u;
+      u.group = begin / group;
+      u.text = text;
+      u.tts.voice = options.voices[v];
+      u.tts.rate_wpm =
           options.rates_wpm[static_cast<std::size_t>(condition) % options.rates_wpm.size()];
-      tts.pitch = options.pitches[static_cast<std::size_t>(condition / 2) % options.pitches.size()];
-      auto speech = speech::synthesize(text, tts);
-      auto features = audio::extract_features(speech.audio, face::lip_feature_options(config));
-      auto target =
-          face::correct_articulation(face::coarticulate(speech, features, {}), speech, {});
-      auto name = fmt::format("synthetic/{:03d}-{}-{}wpm-p{}", begin / group,
-                              tts.voice.empty() ? "default" : tts.voice, tts.rate_wpm, tts.pitch);
-      out.push_back(make_recording(std::move(name), speech.audio, target, &speech, config));
+      u.tts.pitch =
+          options.pitches[static_cast<std::size_t>(condition / 2) % options.pitches.size()];
+      u.name =
+          fmt::format("{:03d}-{}-{}wpm-p{}", u.group, u.tts.voice.empty() ? "default" : u.tts.voice,
+                      u.tts.rate_wpm, u.tts.pitch);
+      out.push_back(std::move(u));
     }
+  }
+  return out;
+}
+
+std::vector<Recording> synthetic_corpus(const face::LipModelConfig& config,
+                                        const SyntheticOptions& options) {
+  std::vector<Recording> out;
+  for (const auto& u : synthetic_utterances(options)) {
+    auto speech = speech::synthesize(u.text, u.tts);
+    auto features = audio::extract_features(speech.audio, face::lip_feature_options(config));
+    auto target = face::correct_articulation(face::coarticulate(speech, features, {}), speech, {});
+    out.push_back(make_recording("synthetic/" + u.name, speech.audio, target, &speech, config));
   }
   return out;
 }

@@ -1,9 +1,5 @@
-// The lip network in libtorch and its training loop. This is the only file of the module that
-// includes torch (each such file costs about 20 s to compile).
-#include <torch/torch.h>
-
+// The lip network in libtorch and its training loop (the shared modules: torch_modules.hpp).
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -11,6 +7,7 @@
 #include "orate/core/error.hpp"
 #include "orate/core/log.hpp"
 #include "orate/train/lip_training.hpp"
+#include "torch_modules.hpp"
 
 namespace orate::train {
 
@@ -18,66 +15,11 @@ namespace {
 
 using torch::indexing::Slice;
 
-struct AttentionImpl : torch::nn::Module {
-  AttentionImpl(const face::LipModelConfig& c)
-      : config(c),
-        in_proj(register_module("in_proj", torch::nn::Linear(c.model_dim, 3 * c.model_dim))),
-        out_proj(register_module("out_proj", torch::nn::Linear(c.model_dim, c.model_dim))),
-        position_bias(register_parameter(
-            "position_bias", torch::zeros({c.heads, c.past_frames + c.future_frames + 1}))) {}
+using detail::Block;
 
-  // x [B, T, D] → [B, T, D]; each frame attends to past_frames before and future_frames after it.
-  torch::Tensor forward(const torch::Tensor& x) {
-    const auto batch = x.size(0), frames = x.size(1);
-    const int d = config.model_dim, heads = config.heads, head_dim = d / heads;
-    auto qkv = in_proj(x).view({batch, frames, 3, heads, head_dim}).permute({2, 0, 3, 1, 4});
-    auto q = qkv[0], k = qkv[1], v = qkv[2];  // [B, H, T, hd]
-    auto positions = torch::arange(frames, torch::kLong);
-    auto offset = positions.unsqueeze(0) - positions.unsqueeze(1);  // [T, T]: j - i
-    auto inside = (offset >= -config.past_frames).logical_and(offset <= config.future_frames);
-    auto index = (offset + config.past_frames).clamp(0, config.past_frames + config.future_frames);
-    auto bias = position_bias.index({Slice(), index.flatten()}).view({heads, frames, frames});
-    bias = bias.masked_fill(inside.logical_not().unsqueeze(0), -INFINITY);
-    auto scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(head_dim));
-    auto attended = torch::matmul(torch::softmax(scores + bias.unsqueeze(0), -1), v);
-    return out_proj(attended.permute({0, 2, 1, 3}).reshape({batch, frames, d}));
-  }
-
-  face::LipModelConfig config;
-  torch::nn::Linear in_proj, out_proj;
-  torch::Tensor position_bias;
-};
-TORCH_MODULE(Attention);
-
-struct FeedForwardImpl : torch::nn::Module {
-  FeedForwardImpl(const face::LipModelConfig& c)
-      : linear1(register_module("linear1", torch::nn::Linear(c.model_dim, c.ffn_dim))),
-        linear2(register_module("linear2", torch::nn::Linear(c.ffn_dim, c.model_dim))) {}
-  torch::Tensor forward(const torch::Tensor& x) { return linear2(torch::relu(linear1(x))); }
-  torch::nn::Linear linear1, linear2;
-};
-TORCH_MODULE(FeedForward);
-
-torch::nn::LayerNorm layer_norm(int d) {
-  return torch::nn::LayerNorm(torch::nn::LayerNormOptions({d}).eps(1e-5));
+detail::AttentionShape attention_shape(const face::LipModelConfig& c) {
+  return {c.model_dim, c.heads, c.past_frames, c.future_frames, true};
 }
-
-struct BlockImpl : torch::nn::Module {
-  BlockImpl(const face::LipModelConfig& c)
-      : norm1(register_module("norm1", layer_norm(c.model_dim))),
-        attention(register_module("attention", Attention(c))),
-        norm2(register_module("norm2", layer_norm(c.model_dim))),
-        ffn(register_module("ffn", FeedForward(c))) {}
-  torch::Tensor forward(torch::Tensor x, double dropout) {
-    x = x + torch::dropout(attention(norm1(x)), dropout, is_training());
-    return x + torch::dropout(ffn(norm2(x)), dropout, is_training());
-  }
-  torch::nn::LayerNorm norm1;
-  Attention attention;
-  torch::nn::LayerNorm norm2;
-  FeedForward ffn;
-};
-TORCH_MODULE(Block);
 
 struct LipNetImpl : torch::nn::Module {
   LipNetImpl(const face::LipModelConfig& c, const std::vector<float>& mean,
@@ -88,11 +30,11 @@ struct LipNetImpl : torch::nn::Module {
                             torch::nn::Embedding(face::lip_model_phoneme_count(), c.phoneme_dim))),
         input(register_module("input",
                               torch::nn::Linear(c.audio_dim() + c.phoneme_dim, c.model_dim))),
-        final_norm(register_module("final_norm", layer_norm(c.model_dim))),
+        final_norm(register_module("final_norm", detail::layer_norm(c.model_dim))),
         output(register_module(
             "output", torch::nn::Linear(c.model_dim, static_cast<long>(c.outputs.size())))) {
     layers = register_module("layers", torch::nn::ModuleList());
-    for (int l = 0; l < c.layers; ++l) layers->push_back(Block(c));
+    for (int l = 0; l < c.layers; ++l) layers->push_back(Block(attention_shape(c), c.ffn_dim));
     audio_mean = register_buffer("audio_mean", torch::tensor(mean));
     audio_stddev = register_buffer("audio_stddev", torch::tensor(stddev));
   }
@@ -126,26 +68,8 @@ face::LipModelWeights export_weights(LipNet& net, const std::vector<float>& mean
   w.config = net->config;
   w.audio_mean = mean;
   w.audio_stddev = stddev;
-  auto parameters = net->named_parameters();
-  for (auto& t : face::lip_model_tensor_shapes(w.config)) {
-    auto* p = parameters.find(t.name);
-    if (!p) fail("internal: the torch lip network has no parameter '{}'", t.name);
-    auto values = p->detach().to(torch::kFloat32).contiguous();
-    t.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
-    w.tensors.push_back(std::move(t));
-  }
+  w.tensors = detail::export_tensors(*net, face::lip_model_tensor_shapes(w.config), "lip network");
   return w;
-}
-
-void import_weights(LipNet& net, const face::LipModelWeights& w) {
-  torch::NoGradGuard no_grad;
-  auto parameters = net->named_parameters();
-  for (const auto& t : w.tensors) {
-    auto* p = parameters.find(t.name);
-    if (!p) fail("lip model tensor '{}' has no place in the torch network", t.name);
-    std::vector<long> shape(t.shape.begin(), t.shape.end());
-    p->copy_(torch::from_blob(const_cast<float*>(t.data.data()), shape, torch::kFloat32));
-  }
 }
 
 // A batch of windows: audio [B, T, A], phonemes [B, T], targets [B, T, C].
@@ -153,10 +77,7 @@ struct Batch {
   torch::Tensor audio, phonemes, targets;
 };
 
-struct Window {
-  const Recording* recording;
-  int start;
-};
+using Window = detail::Window<Recording>;
 
 Batch make_batch(const std::vector<Window>& windows, int frames, const face::LipModelConfig& c,
                  const std::vector<bool>& drop_phonemes, const std::vector<bool>& drop_audio,
@@ -224,7 +145,8 @@ face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
                                       const face::LipModelConfig& config,
                                       const TrainOptions& options, TrainReport* report) {
   check_options(options);
-  const auto started = std::chrono::steady_clock::now();
+  detail::TrainingProgress progress("train face", options.max_steps, options.max_minutes,
+                                    options.eval_every, options.patience, options.verbose);
   const int frames = options.window_frames, a = config.audio_dim();
   const auto channels = config.outputs.size();
   for (const auto* set : {&train, &validation})
@@ -241,39 +163,23 @@ face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
          frames / config.fps);
 
   // Normalisation statistics over every training frame.
-  std::vector<double> sum(static_cast<std::size_t>(a)), sum2(static_cast<std::size_t>(a));
-  double count = 0;
-  for (const auto& r : train)
-    for (int i = 0; i < r.inputs.frame_count; ++i, ++count)
-      for (int k = 0; k < a; ++k) {
-        double v = r.inputs.audio[static_cast<std::size_t>(i) * a + k];
-        sum[static_cast<std::size_t>(k)] += v;
-        sum2[static_cast<std::size_t>(k)] += v * v;
-      }
+  detail::ColumnMoments audio_moments(static_cast<std::size_t>(a));
+  for (const auto& r : train) audio_moments.add_rows(r.inputs.audio);
   std::vector<float> mean(static_cast<std::size_t>(a)), stddev(static_cast<std::size_t>(a));
   for (std::size_t k = 0; k < mean.size(); ++k) {
-    double m = sum[k] / count;
-    mean[k] = static_cast<float>(m);
-    stddev[k] = static_cast<float>(std::sqrt(std::max(sum2[k] / count - m * m, 1e-6)));
+    mean[k] = static_cast<float>(audio_moments.mean(k));
+    stddev[k] = static_cast<float>(audio_moments.stddev(k, 1e-6));
   }
   // Loss weights per channel: 1 / the standard deviation of its training targets, floored so a
   // channel that never moves is not amplified, and scaled to a mean of 1.
   constexpr double kMinChannelSpread = 0.02;
   std::vector<float> spread(channels);
   {
-    std::vector<double> s1(channels), s2(channels);
-    double n = 0;
-    for (const auto& r : train)
-      for (int i = 0; i < r.inputs.frame_count; ++i, ++n)
-        for (std::size_t c = 0; c < channels; ++c) {
-          double v = r.targets[static_cast<std::size_t>(i) * channels + c];
-          s1[c] += v;
-          s2[c] += v * v;
-        }
+    detail::ColumnMoments target_moments(channels);
+    for (const auto& r : train) target_moments.add_rows(r.targets);
     double total = 0;
     for (std::size_t c = 0; c < channels; ++c) {
-      double sd = std::sqrt(std::max(s2[c] / n - (s1[c] / n) * (s1[c] / n), 0.0));
-      spread[c] = static_cast<float>(1.0 / std::max(sd, kMinChannelSpread));
+      spread[c] = static_cast<float>(1.0 / std::max(target_moments.stddev(c), kMinChannelSpread));
       total += spread[c];
     }
     for (auto& w : spread) w = static_cast<float>(w * static_cast<double>(channels) / total);
@@ -301,33 +207,20 @@ face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(options.learning_rate));
 
   // Validation windows tile each recording (the last one aligned to its end), phonemes as recorded.
-  std::vector<Window> validation_windows;
-  for (const auto& r : validation) {
-    if (r.inputs.frame_count < frames) continue;
-    for (int s = 0;; s += frames) {
-      int start = std::min(s, r.inputs.frame_count - frames);
-      validation_windows.push_back({&r, start});
-      if (start + frames >= r.inputs.frame_count) break;
-    }
-  }
+  // Validation windows tile each recording (the last one aligned to its end), phonemes as recorded.
+  auto validation_windows = detail::tile_windows(validation, frames, frames);
   auto validation_loss = [&]() {
     torch::NoGradGuard no_grad;
     net->eval();
-    double total = 0;
-    const std::size_t chunk = 64;
-    for (std::size_t i = 0; i < validation_windows.size(); i += chunk) {
-      std::vector<Window> part(
-          validation_windows.begin() + static_cast<long>(i),
-          validation_windows.begin() +
-              static_cast<long>(std::min(validation_windows.size(), i + chunk)));
+    auto batch_loss = [&](const std::vector<Window>& part) {
       std::vector<bool> no(part.size(), false);
       auto b = make_batch(part, frames, config, no, no, silence);
-      total += lip_loss(net(b.audio, b.phonemes), b.targets, channel_weight, options.motion_weight)
-                   .item<double>() *
-               static_cast<double>(part.size());
-    }
+      return lip_loss(net(b.audio, b.phonemes), b.targets, channel_weight, options.motion_weight)
+          .item<double>();
+    };
+    double loss = detail::mean_loss_in_batches(validation_windows, batch_loss);
     net->train();
-    return total / static_cast<double>(validation_windows.size());
+    return loss;
   };
 
   // Windows are drawn in proportion to each recording's length.
@@ -336,19 +229,8 @@ face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
   std::discrete_distribution<std::size_t> pick_recording(weights.begin(), weights.end());
   std::uniform_real_distribution<double> unit(0.0, 1.0);
 
-  TrainReport local;
-  double best = INFINITY;
-  int stale = 0;
-  std::vector<torch::Tensor> best_state;
-  auto snapshot = [&]() {
-    best_state.clear();
-    for (const auto& p : net->parameters()) best_state.push_back(p.detach().clone());
-  };
   for (int step = 1; step <= options.max_steps; ++step) {
-    double progress = static_cast<double>(step - 1) / options.max_steps;
-    double lr = options.learning_rate * (0.05 + 0.95 * 0.5 * (1 + std::cos(std::numbers::pi * progress)));
-    for (auto& group : optimizer.param_groups())
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    detail::set_cosine_learning_rate(optimizer, options.learning_rate, step, options.max_steps);
     std::vector<Window> windows;
     std::vector<bool> drop_phonemes, drop_audio;
     for (int i = 0; i < options.batch_size; ++i) {
@@ -366,39 +248,10 @@ face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
     loss.backward();
     torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
     optimizer.step();
-    local.steps = step;
-    double minutes =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() / 60;
-    bool last = step == options.max_steps || minutes >= options.max_minutes;
-    if (step % options.eval_every == 0 || last) {
-      if (validation_windows.empty()) {
-        local.best_step = step;
-      } else {
-        double v = validation_loss();
-        if (options.verbose)
-          log::info("train face: step {}, training loss {:.4f}, validation loss {:.4f}, {:.1f} min",
-                    step, loss.item<double>(), v, minutes);
-        if (v < best) {
-          best = v;
-          local.best_step = step;
-          local.best_validation_loss = v;
-          stale = 0;
-          snapshot();
-        } else if (++stale >= options.patience) {
-          local.stopped_early = true;
-          break;
-        }
-      }
-    }
-    if (last) break;
+    if (!progress.after_step(step, loss, *net, !validation_windows.empty(), validation_loss)) break;
   }
-  if (!best_state.empty()) {
-    torch::NoGradGuard no_grad;
-    auto parameters = net->parameters();
-    for (std::size_t i = 0; i < parameters.size(); ++i) parameters[i].copy_(best_state[i]);
-  }
-  local.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  if (report) *report = local;
+  auto done = progress.finish(*net);
+  if (report) *report = done;
   return export_weights(net, mean, stddev);
 }
 
@@ -406,7 +259,7 @@ std::vector<float> torch_lip_forward(const face::LipModelWeights& weights,
                                      const face::LipInputs& inputs) {
   check_lip_model(weights, "lip model");
   LipNet net(weights.config, weights.audio_mean, weights.audio_stddev);
-  import_weights(net, weights);
+  detail::import_tensors(*net, weights.tensors, "lip model");
   net->eval();
   torch::NoGradGuard no_grad;
   const long frames = inputs.frame_count, a = weights.config.audio_dim();

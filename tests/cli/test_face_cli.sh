@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end tests of the face commands: animate's lip model choice, eval face, train face.
+# End-to-end tests of the face commands: animate's lip and upper-face model choice, eval face,
+# train face and train upper-face.
 #   test_face_cli.sh ORATE_BINARY DATA_DIR WORK_DIR SOURCE_DIR
 set -uo pipefail
 orate="$1"
@@ -43,6 +44,29 @@ expect_error "animate missing ORATE_LIP_MODEL" "ORATE_LIP_MODEL: nowhere.olip do
   && [[ -s builtin.csv ]] && ok || bad "animate with the built-in lip model from another folder"
 rm -f bad.json notweights.olip
 
+# The learned upper face instead of the prosody one (assets/models/upper_face.oupf).
+upper_weights="$4/assets/models/upper_face.oupf"
+if [[ -f "$upper_weights" ]]; then
+  expect_ok "animate learned upper face" "$orate" animate --text "$text" --seed 2 \
+    --upper-face-model "$upper_weights" -o upper.json
+  expect_ok "animate prosody upper face" "$orate" animate --text "$text" --seed 2 -o prosody.json
+  python3 - <<'PY' || bad "animate --upper-face-model: the upper face is not the learned one"
+import json
+a, b = json.load(open("upper.json"))["face"], json.load(open("prosody.json"))["face"]
+i = a["channels"].index("browInnerUp")
+ua, ub = [f[i] for f in a["frames"]], [f[i] for f in b["frames"]]
+assert len(ua) == len(ub) and ua != ub, "same brows"
+assert all(0 <= v <= 1 for f in a["frames"] for v in f)
+PY
+  rm -f upper.json prosody.json
+fi
+head -c 100 learned.csv >notupper.oupf
+expect_error "animate foreign upper-face weights" "notupper.oupf: not an orate upper-face model" \
+  "$orate" animate --text "$text" --upper-face-model notupper.oupf -o x.csv
+rm -f notupper.oupf
+expect_error "animate missing upper-face weights" "nowhere.oupf" \
+  "$orate" animate --text "$text" --upper-face-model nowhere.oupf -o x.csv
+
 # train face: a tiny run when the trainer is built (it needs libtorch).
 if [[ -x "$(dirname "$orate")/orate-train" ]]; then
   expect_ok "train face" "$orate" train face --synthetic --synthetic-sentences 2 --steps 20 \
@@ -51,6 +75,12 @@ if [[ -x "$(dirname "$orate")/orate-train" ]]; then
   expect_error "train face nothing" "no training data" "$orate" train face -o none.olip
   expect_error "train face holdout" "--holdout 'x' is not among" \
     "$orate" train face --synthetic --synthetic-sentences 2 --holdout x -o none.olip
+  expect_ok "train upper-face" "$orate" train upper-face --synthetic-sentences 4 --steps 20 \
+    --eval-every 10 -o tiny.oupf --report tiny-upper.json
+  expect_ok "animate tiny upper face" "$orate" animate --text "$text" --upper-face-model tiny.oupf \
+    -o tiny-upper.csv
+  expect_error "train upper-face holdout" "--holdout-group '042' is not among" \
+    "$orate" train upper-face --synthetic-sentences 4 --holdout-group 042 -o none.oupf
 fi
 
 echo "face cli: $passed passed, $failed failed"

@@ -12,6 +12,7 @@
 #include "orate/face/lip_metrics.hpp"
 #include "orate/face/lip_model.hpp"
 #include "orate/speech/tts.hpp"
+#include "random_weights.hpp"
 #include "test_data.hpp"
 
 using namespace orate;
@@ -33,25 +34,18 @@ LipModelWeights random_weights(std::uint64_t seed) {
   c.outputs = lip_model_default_outputs();
   c.description = "random test weights";
   std::mt19937_64 rng(seed);
-  std::normal_distribution<float> normal(0.0f, 0.3f);
   w.audio_mean.assign(static_cast<std::size_t>(c.audio_dim()), 1.0f);
   w.audio_stddev.assign(static_cast<std::size_t>(c.audio_dim()), 2.0f);
-  for (auto t : lip_model_tensor_shapes(c)) {
-    std::size_t n = 1;
-    for (int d : t.shape) n *= static_cast<std::size_t>(d);
-    for (std::size_t i = 0; i < n; ++i) t.data.push_back(normal(rng));
-    w.tensors.push_back(std::move(t));
-  }
+  w.tensors = test::random_tensors(lip_model_tensor_shapes(c), rng);
   return w;
 }
 
 LipInputs random_inputs(const LipModelConfig& c, int frames, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  std::normal_distribution<float> normal(1.0f, 2.0f);
   std::uniform_int_distribution<int> phoneme(0, lip_model_phoneme_count() - 1);
   LipInputs in;
   in.frame_count = frames;
-  for (int i = 0; i < frames * c.audio_dim(); ++i) in.audio.push_back(normal(rng));
+  in.audio = test::random_features(static_cast<std::size_t>(frames * c.audio_dim()), rng);
   for (int i = 0; i < frames; ++i) in.phonemes.push_back(phoneme(rng));
   return in;
 }

@@ -1,10 +1,13 @@
-// The training module: the .npy and FACEGOOD readers, refusals of bad training data, a short smoke
-// training on the synthetic corpus, and the parity of the Eigen runtime with libtorch.
+// The training module: the .npy and FACEGOOD readers, refusals of bad training data, short smoke
+// trainings of the lip model and the upper face on the synthetic corpus, and the parity of the
+// Eigen runtimes with libtorch.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <random>
 
 #include "orate/audio/audio.hpp"
@@ -13,6 +16,7 @@
 #include "orate/face/livelink_csv.hpp"
 #include "orate/speech/tts.hpp"
 #include "orate/train/lip_training.hpp"
+#include "orate/train/upper_face_training.hpp"
 #include "test_data.hpp"
 
 using namespace orate;
@@ -226,5 +230,118 @@ TEST(LipTraining, RefusesBadOptionsAndShortData) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no training recording is at least 5000 frames long"),
               std::string::npos);
+  }
+}
+
+namespace {
+
+float max_abs_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  float worst = 0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    worst = std::max(worst, std::abs(a[i] - b[i]));
+  return worst;
+}
+
+std::vector<train::UpperFaceRecording> tiny_upper_face_corpus() {
+  train::UpperFaceCorpusOptions options;
+  options.synthetic.sentences = 4;
+  options.synthetic.sentences_per_recording = 2;
+  options.synthetic.voices = {"", "f3"};
+  options.seeds = {1, 2};
+  return train::upper_face_corpus(train::default_upper_face_config(), options);
+}
+
+}  // namespace
+
+TEST(UpperFaceTraining, CorpusHasProsodyTargetsPerSeed) {
+  auto corpus = tiny_upper_face_corpus();
+  ASSERT_EQ(corpus.size(), 8u);  // 2 groups x 2 voices x 2 seeds
+  EXPECT_EQ(corpus[0].name, "upper/000-default-140wpm-p35/seed1");
+  EXPECT_EQ(corpus[0].group, "000");
+  const auto channels = face::upper_face_channels().size();
+  ASSERT_EQ(corpus[0].targets.size(),
+            static_cast<std::size_t>(corpus[0].inputs.frame_count) * channels);
+  EXPECT_EQ(corpus[0].inputs.audio, corpus[1].inputs.audio);  // one utterance, two seeds
+  EXPECT_NE(corpus[0].targets, corpus[1].targets);
+  auto split = train::split_upper_face_corpus(corpus, {"001"}, 0.0, 1);
+  EXPECT_EQ(split.train.size(), 4u);
+  for (const auto& r : split.validation) EXPECT_EQ(r.group, "001");
+  EXPECT_THROW(train::split_upper_face_corpus(corpus, {"042"}, 0.0, 1), Error);
+}
+
+// The smoke training CI runs: it trains, exports, loads in the runtime, and the runtime's
+// autoregressive rollout matches libtorch's within kParityTolerance.
+TEST(UpperFaceTraining, SmokeTrainingAndParityWithLibtorch) {
+  auto split = train::split_upper_face_corpus(tiny_upper_face_corpus(), {"001"}, 0.0, 1);
+  train::UpperFaceTrainOptions options;
+  options.max_steps = 40;
+  options.eval_every = 20;
+  options.batch_size = 8;
+  train::TrainReport report;
+  auto config = train::default_upper_face_config();
+  auto weights =
+      train::train_upper_face_model(split.train, split.validation, config, options, &report);
+  EXPECT_EQ(report.steps, 40);
+  EXPECT_TRUE(std::isfinite(report.best_validation_loss));
+  EXPECT_GT(report.best_validation_loss, 0.0);
+  auto loaded = face::parse_upper_face_model(face::serialize_upper_face_model(weights), "smoke");
+  face::LearnedUpperFace model(loaded);
+  for (const auto* r : {&split.validation[0], &split.train[0]}) {
+    for (std::uint64_t seed : {1u, 7u}) {
+      auto noise = face::upper_face_noise(loaded, r->inputs.frame_count, seed);
+      auto eigen = model.run(r->inputs, noise);
+      auto torch = train::torch_upper_face_rollout(loaded, r->inputs, noise);
+      ASSERT_EQ(eigen.size(), r->targets.size());
+      const float worst = max_abs_difference(eigen, torch);
+      EXPECT_LE(worst, kParityTolerance) << r->name << " seed " << seed;
+      char worst_text[32];
+      std::snprintf(worst_text, sizeof worst_text, "%.2e", static_cast<double>(worst));
+      RecordProperty("max_abs_diff " + r->name + " seed " + std::to_string(seed), worst_text);
+      RecordProperty("frames " + r->name, r->inputs.frame_count);
+    }
+  }
+}
+
+TEST(UpperFaceTraining, ReadsLiveLinkCaptures) {
+  auto dir = test::temp_dir("upper-face-livelink");
+  auto speech = speech::synthesize("Well, that was really quite a surprise.", {});
+  auto face = face::FaceTrack::neutral(30, static_cast<int>(speech.audio.duration() * 30));
+  for (int i = 0; i < face.frame_count; ++i)
+    face.set(i, face::BlendShape::browInnerUp, 0.5f * static_cast<float>(i % 10) / 10.0f);
+  face.start_time = 10 * 3600.0;  // Live Link writes times of day
+  face::write_livelink_csv(dir / "take2.csv", face);
+  audio::write_wav(dir / "take2.wav", speech.audio);
+  auto config = train::default_upper_face_config();
+  auto recordings = train::read_upper_face_livelink(dir, config);
+  ASSERT_EQ(recordings.size(), 1u);
+  const auto& r = recordings[0];
+  EXPECT_EQ(r.name, "livelink/take2");
+  EXPECT_EQ(r.group, r.name);
+  EXPECT_GE(r.inputs.frame_count, face.frame_count - 1);
+  EXPECT_EQ(r.inputs.audio.size(), static_cast<std::size_t>(r.inputs.frame_count) *
+                                       static_cast<std::size_t>(config.audio_dim()));
+  const auto inner = static_cast<std::size_t>(
+      std::find(config.outputs.begin(), config.outputs.end(), face::BlendShape::browInnerUp) -
+      config.outputs.begin());
+  EXPECT_NEAR(r.targets[5 * config.outputs.size() + inner], 0.25f, 1e-5f);
+  std::filesystem::remove(dir / "take2.wav");
+  EXPECT_THROW(train::read_upper_face_livelink(dir, config), Error);
+}
+
+TEST(UpperFaceTraining, RefusesBadOptionsAndShortData) {
+  auto corpus = tiny_upper_face_corpus();
+  train::UpperFaceTrainOptions options;
+  options.sampling = 2;
+  EXPECT_THROW(
+      train::train_upper_face_model(corpus, {}, train::default_upper_face_config(), options),
+      Error);
+  options = {};
+  options.rollout_frames = 5000;
+  try {
+    train::train_upper_face_model(corpus, {}, train::default_upper_face_config(), options);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no training recording is at least"), std::string::npos);
   }
 }

@@ -26,6 +26,7 @@
 
 #include "orate/audio/features.hpp"
 #include "orate/face/face_track.hpp"
+#include "orate/face/tensor.hpp"
 #include "orate/speech/speech_track.hpp"
 
 namespace orate::face {
@@ -62,12 +63,6 @@ std::vector<BlendShape> lip_model_default_outputs();
 // Phoneme ids: 0 = no phoneme known (audio only), 1 + index in speech::phoneme_inventory().
 int lip_model_phoneme_count();
 int lip_model_phoneme_id(std::string_view symbol);  // 0 for a symbol outside the inventory
-
-struct Tensor {
-  std::string name;
-  std::vector<int> shape;
-  std::vector<float> data;  // row-major; a linear layer's weight is [out, in] as in PyTorch
-};
 
 struct LipModelWeights {
   LipModelConfig config;

@@ -1,6 +1,7 @@
 // The rhythmic upper face: brows, eye squint and widening, cheek squint, following the speech's
-// prosody and the text's intentions. One interface, so a learned model (the paper's audio
-// encoder + motion-history encoder + transformer decoder) can replace the prosody-driven one.
+// prosody and the text's intentions. One interface, two models: the prosody-driven one here and
+// the paper's learned one (audio encoder + motion-history encoder + transformer decoder,
+// LearnedUpperFace in upper_face_model.hpp).
 //
 //   orate::face::ProsodyUpperFace model;                    // needs no training data
 //   orate::face::UpperFaceInput input{speech, features, cues, lips, /*seed=*/3};

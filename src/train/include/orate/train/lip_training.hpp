@@ -24,6 +24,7 @@
 
 #include "orate/face/face_track.hpp"
 #include "orate/face/lip_model.hpp"
+#include "orate/speech/tts.hpp"
 
 namespace orate::train {
 
@@ -57,6 +58,10 @@ face::FaceTrack read_facegood_track(const std::filesystem::path& dir, const std:
 // NAME.json alignment (orate align) when there is one; named "livelink/NAME".
 std::vector<Recording> read_livelink_folder(const std::filesystem::path& dir,
                                             const face::LipModelConfig& config);
+// The NAME.csv files of such a folder, sorted; throws when there are none or one has no NAME.wav.
+std::vector<std::filesystem::path> livelink_captures(const std::filesystem::path& dir);
+// A Live Link Face CSV moved to start at 0 (its WAV's first sample is the first row).
+face::FaceTrack read_livelink_capture(const std::filesystem::path& csv);
 
 struct SyntheticOptions {
   int sentences = 0;                 // how many of synthetic_sentences() to use; 0 = all
@@ -68,6 +73,16 @@ struct SyntheticOptions {
 };
 // The sentence list written for the corpus (English, varied phonemes).
 std::span<const char* const> synthetic_sentences();
+// One utterance of the corpus: a group of sentences in one voice condition, named
+// "GGG-VOICE-RATEwpm-pPITCH" (GGG: the group's index). Voices rotate rates and pitches over the
+// groups so every group is heard in every voice without the full product.
+struct SyntheticUtterance {
+  std::size_t group = 0;
+  std::string text;
+  speech::TtsOptions tts;
+  std::string name;
+};
+std::vector<SyntheticUtterance> synthetic_utterances(const SyntheticOptions& options);
 std::vector<Recording> synthetic_corpus(const face::LipModelConfig& config,
                                         const SyntheticOptions& options);
 
