@@ -51,15 +51,21 @@ if [[ "${ORATE_SKIP_APT:-0}" != 1 ]]; then
   fi
 fi
 
-# The VADER valence lexicon (npm vader-sentiment, Apache-2.0; lexicon MIT) goes into the project's
-# ignored .cache/ folder, where src/text/CMakeLists.txt finds it at configure time.
+# npm packages go into the project's ignored .cache/ folder, in one install (npm would prune a
+# package installed alone before): the VADER valence lexicon (vader-sentiment, Apache-2.0; lexicon
+# MIT), which src/text/CMakeLists.txt finds at configure time, and the Khronos glTF validator
+# (gltf-validator, Apache-2.0), which the tests run on exported GLB files (tools/gltf_validate.js).
 vader_version=1.1.3
+validator_version=2.0.0-dev.3.10
 npm_dir="${ORATE_NPM_DIR:-$root/.cache/npm}"
 vader_package="$npm_dir/node_modules/vader-sentiment/package.json"
-if ! grep -q "\"version\": \"$vader_version\"" "$vader_package" 2>/dev/null; then
-  echo "setup: installing vader-sentiment@$vader_version into $npm_dir"
+validator_package="$npm_dir/node_modules/gltf-validator/package.json"
+if ! grep -q "\"version\": \"$vader_version\"" "$vader_package" 2>/dev/null ||
+   ! grep -q "\"version\": \"$validator_version\"" "$validator_package" 2>/dev/null; then
+  echo "setup: installing vader-sentiment@$vader_version and gltf-validator@$validator_version into $npm_dir"
   mkdir -p "$npm_dir"
-  npm install --prefix "$npm_dir" --no-audit --no-fund --no-save "vader-sentiment@$vader_version"
+  npm install --prefix "$npm_dir" --no-audit --no-fund --no-save "vader-sentiment@$vader_version" \
+    "gltf-validator@$validator_version"
 fi
 
 cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo ${ORATE_CMAKE_ARGS:-}

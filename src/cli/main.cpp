@@ -7,6 +7,7 @@
 
 #include "orate/audio/audio.hpp"
 #include "orate/avatar/info.hpp"
+#include "orate/pipeline/avatar_animation.hpp"
 #include "orate/body/build.hpp"
 #include "orate/body/motion_database.hpp"
 #include "orate/core/strings.hpp"
@@ -142,6 +143,7 @@ struct Options {
   bool list_languages = false;
   bool list_voices = false;
   std::string motion_db;
+  std::string avatar;
   std::uint64_t seed = 0;
   double temperature = 0.1;
 };
@@ -264,6 +266,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   animate->add_option("--motion-db", o.motion_db,
                       "gesture database (orate motion-db build) for body motion");
+  animate->add_option("--avatar", o.avatar,
+                      "avatar (.glb, .vrm) for a .glb output: the avatar with the face and body "
+                      "animation");
   animate->add_option("--seed", o.seed,
                       "seed of the body and face motion: another seed, another valid motion")
       ->capture_default_str();
@@ -271,8 +276,8 @@ int main(int argc, char** argv) {
                       "body motion diversity [0, 10]: 0 always picks the best path")
       ->capture_default_str();
   animate->add_option("-o,--output", o.outputs,
-                      "face.csv (Live Link Face), body.bvh, performance.json, speech.wav; "
-                      "repeatable")
+                      "face.csv (Live Link Face), body.bvh, avatar.glb (with --avatar), "
+                      "performance.json, speech.wav; repeatable")
       ->required();
 
   auto* avatar = app.add_subcommand("avatar", "inspect avatar files (glTF, GLB, VRM)");
@@ -391,12 +396,19 @@ int main(int argc, char** argv) {
       auto loaded = avatar::load_avatar(avatar_file);
       std::cout << avatar::format_report(loaded, avatar::describe(loaded));
     } else if (animate->parsed()) {
-      check_outputs(o.outputs, {".csv", ".bvh", ".json", ".wav"}, "animate");
+      check_outputs(o.outputs, {".csv", ".bvh", ".glb", ".json", ".wav"}, "animate");
       if (!o.text.given && o.audio.empty()) fail("animate: give --text, --text-file or --audio");
-      for (const auto& output : o.outputs)
+      bool glb = false;
+      for (const auto& output : o.outputs) {
         if (extension_of(output) == ".bvh" && o.motion_db.empty())
           fail("{}: body motion needs a gesture database: --motion-db DB (orate motion-db build)",
                output);
+        if (extension_of(output) == ".glb" && o.avatar.empty())
+          fail("{}: an animated GLB needs an avatar: --avatar FILE.glb", output);
+        glb |= extension_of(output) == ".glb";
+      }
+      std::optional<avatar::Avatar> avatar_model;
+      if (glb) avatar_model = avatar::load_avatar(o.avatar);
       pipeline::AnimateRequest request;
       request.analyze = make_request(o, true);
       request.face.seed = o.seed;
@@ -408,7 +420,13 @@ int main(int argc, char** argv) {
         request.body.retrieval.seed = o.seed;
         request.body.retrieval.temperature = o.temperature;
       }
-      write_performance(o.outputs, pipeline::animate(request), json);
+      const auto performance = pipeline::animate(request);
+      // The avatar's animation first: what cannot go onto the avatar fails before any output.
+      std::optional<avatar::AvatarAnimation> on_avatar;
+      if (avatar_model) on_avatar = pipeline::avatar_animation(performance, *avatar_model);
+      write_performance(o.outputs, performance, json);
+      for (const auto& output : o.outputs)
+        if (extension_of(output) == ".glb") avatar::write_animated_glb(*avatar_model, *on_avatar, output);
     } else if (eval_body->parsed()) {
       if (!eval_report.empty()) check_outputs({eval_report}, {".json"}, "eval body");
       pipeline::BodyEvalInput input;

@@ -1,7 +1,8 @@
 orate_library(pipeline
-  SOURCES analyze.cpp timeline_json.cpp animate.cpp body.cpp body_eval.cpp lips.cpp
+  SOURCES analyze.cpp timeline_json.cpp animate.cpp body.cpp body_eval.cpp lips.cpp avatar_animation.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded_lip_model.cpp
-  PUBLIC_DEPS orate::speech orate::audio orate::text orate::face orate::body nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS orate::speech orate::audio orate::text orate::face orate::body orate::avatar
+              nlohmann_json::nlohmann_json)
 # The learned lip model's default weights (assets/models/lips.olip) are compiled in, so an
 # installed binary needs no asset folder (ORATE_LIP_MODEL names other weights); CMake re-runs
 # when the asset changes.

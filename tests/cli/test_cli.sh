@@ -174,6 +174,32 @@ assert performed == {"greeting", "up"}, nodes
 strokes = {s["kind"]: s["stroke"] for s in p["semantic"]}
 assert all(abs(n["stroke"] - strokes[n["kind"]]) < 0.3 for n in nodes if n["kind"] in performed), nodes
 PY
+  # The avatar with the face and the retargeted body as one animation, valid glTF.
+  avatar_glb="$data/avatars/brunette-t.glb"
+  if [[ -f "$avatar_glb" ]]; then
+    expect_ok "animate avatar glb" "$orate" animate --motion-db gestures.omdb --seed 3 --avatar "$avatar_glb" \
+      -o body.glb --text "Hello everyone! Please put your hands up."
+    expect_ok "animated glb validates" node "$source_dir/tools/gltf_validate.js" body.glb
+    grep -q ": 0 errors" out.log && ok || bad "gltf validator: $(cat out.log)"
+    expect_ok "animated glb loads" "$orate" avatar info body.glb
+    python3 - <<'PY' || bad "animated glb contents"
+import json, struct
+b = open("body.glb", "rb").read()
+j = json.loads(b[20:20 + struct.unpack("<I", b[12:16])[0]])
+a = j["animations"][-1]
+paths = [c["target"]["path"] for c in a["channels"]]
+assert paths.count("weights") >= 1 and paths.count("rotation") >= 20 and paths.count("translation") == 1, paths
+nodes = {j["nodes"][c["target"]["node"]]["name"] for c in a["channels"] if c["target"]["path"] == "rotation"}
+assert {"Hips", "Head", "LeftForeArm", "RightHand"} <= nodes, nodes
+PY
+    expect_ok "animate avatar face only" "$orate" animate --avatar "$avatar_glb" -o face.glb --text "Hi there."
+    expect_ok "face glb validates" node "$source_dir/tools/gltf_validate.js" face.glb
+    expect_error "animate glb without avatar" "needs an avatar" "$orate" animate --text hi -o x.glb
+    echo "not an avatar" > fake.glb
+    expect_error "animate glb bad avatar" "fake.glb" "$orate" animate --text hi --avatar fake.glb -o x.glb
+    rm -f fake.glb
+    rm -f body.glb face.glb
+  fi
   expect_error "animate missing database" "absent.omdb" "$orate" animate --text hi --motion-db absent.omdb -o b.bvh
   expect_ok "animate body other seed" "$orate" animate --motion-db gestures.omdb --seed 4 -o other.bvh \
     --text "Hello everyone! We have waited for this meeting for a very long time, and there is a lot to talk about. So now, please put your hands up."

@@ -1,1 +1,2 @@
-orate_test(test_pipeline SOURCES test_analyze.cpp test_body.cpp DEPS orate::pipeline LABELS integration)
+orate_test(test_pipeline SOURCES test_analyze.cpp test_body.cpp test_avatar_animation.cpp
+  DEPS orate::pipeline LABELS integration)
