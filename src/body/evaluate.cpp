@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "orate/core/error.hpp"
+#include "orate/core/numeric.hpp"
 #include "orate/motion/analysis.hpp"
 
 namespace orate::body {
@@ -97,30 +98,9 @@ double units_per_metre(const Clip& clip, const motion::BoneMap& bones, const Bod
   return o.units_per_metre > 0.0 ? o.units_per_metre : guess_units_per_metre(clip.skeleton, bones);
 }
 
-// Percentile with linear interpolation between order statistics (numpy's default): rank
-// p / 100 * (n - 1). `values` is non-empty.
-double percentile(std::vector<double> values, double p) {
-  std::sort(values.begin(), values.end());
-  const double rank = p / 100.0 * static_cast<double>(values.size() - 1);
-  const auto below = static_cast<std::size_t>(std::floor(rank));
-  const std::size_t above = std::min(below + 1, values.size() - 1);
-  const double t = rank - static_cast<double>(below);
-  return values[below] + t * (values[above] - values[below]);
-}
-
 // Centred moving average over +-round(seconds * rate / 2) samples, shortened at the ends.
 std::vector<double> moving_average(const std::vector<double>& values, double seconds, double rate) {
-  const int half = frames_of(seconds * 0.5, rate);
-  if (half <= 0) return values;
-  const int n = static_cast<int>(values.size());
-  std::vector<double> prefix(values.size() + 1, 0.0);
-  for (int i = 0; i < n; ++i) prefix[u(i + 1)] = prefix[u(i)] + values[u(i)];
-  std::vector<double> out(values.size());
-  for (int i = 0; i < n; ++i) {
-    const int lo = std::max(0, i - half), hi = std::min(n - 1, i + half);
-    out[u(i)] = (prefix[u(hi + 1)] - prefix[u(lo)]) / static_cast<double>(hi - lo + 1);
-  }
-  return out;
+  return orate::moving_average<double>(values, frames_of(seconds * 0.5, rate));
 }
 
 double standard_deviation(std::span<const double> values) {

@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "orate/core/error.hpp"
+#include "orate/core/numeric.hpp"
 #include "orate/core/log.hpp"
 
 namespace orate::body {
@@ -327,14 +328,7 @@ void Search::prepare_nodes() {
     // Peaks of the strength smoothed over about 0.1 s, as the evaluation finds strokes.
     const auto raw = db_.node_strength(n);
     const int frames = static_cast<int>(raw.size());
-    std::vector<float> curve(raw.size());
-    for (int f = 0; f < frames; ++f) {
-      double sum = 0.0;
-      int count = 0;
-      for (int g = std::max(0, f - smooth); g <= std::min(frames - 1, f + smooth); ++g, ++count)
-        sum += raw[u(g)];
-      curve[u(f)] = static_cast<float>(sum / count);
-    }
+    const std::vector<float> curve = moving_average<float>(raw, smooth);
     double mean = 0.0, square = 0.0;
     for (float v : curve) {
       mean += v;

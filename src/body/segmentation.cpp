@@ -3,26 +3,13 @@
 
 #include "orate/body/build.hpp"
 #include "orate/core/error.hpp"
+#include "orate/core/numeric.hpp"
 
 namespace orate::body {
 namespace {
 
 int frames_for(double seconds, double frame_rate) {
   return std::max(0, static_cast<int>(std::lround(seconds * frame_rate)));
-}
-
-std::vector<double> moving_average(std::span<const double> values, int width) {
-  const int n = static_cast<int>(values.size());
-  if (width <= 1) return {values.begin(), values.end()};
-  const int half = width / 2;
-  std::vector<double> out(values.size());
-  for (int i = 0; i < n; ++i) {
-    const int lo = std::max(0, i - half), hi = std::min(n - 1, i + half);
-    double sum = 0.0;
-    for (int k = lo; k <= hi; ++k) sum += values[static_cast<std::size_t>(k)];
-    out[static_cast<std::size_t>(i)] = sum / (hi - lo + 1);
-  }
-  return out;
 }
 
 }  // namespace
@@ -44,7 +31,7 @@ std::vector<int> cut_at_strength_minima(std::span<const double> strength, double
   const int max_frames = std::max(min_frames, frames_for(options.max_node_seconds, frame_rate));
   const int half_window = frames_for(options.minimum_half_window_seconds, frame_rate);
   const std::vector<double> smooth =
-      moving_average(strength, frames_for(options.smoothing_seconds, frame_rate));
+      orate::moving_average<double>(strength, frames_for(options.smoothing_seconds, frame_rate) / 2);
   auto s = [&](int i) { return smooth[static_cast<std::size_t>(i)]; };
   auto is_local_minimum = [&](int i) {
     for (int k = std::max(0, i - half_window); k <= std::min(n - 1, i + half_window); ++k)

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "orate/core/error.hpp"
+#include "orate/core/numeric.hpp"
 #include "orate/motion/analysis.hpp"
 #include "orate/motion/clip.hpp"
 #include "orate/motion/ik.hpp"
@@ -196,13 +197,6 @@ void apply_inertialization(const Inertialization& d, int k, int window, Pose& po
 
 Vec3 horizontal(const Vec3& v, const Vec3& up) { return v - v.dot(up) * up; }
 
-// The q-quantile of values (nearest rank below).
-double quantile(std::vector<double> values, double q) {
-  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[static_cast<std::size_t>(k)];
-}
-
 // Contact frames of one foot (at least two frames): entered on a frame where the foot and its
 // previous frame lie within `height` of the floor and it moves slower than `speed`, held while it
 // stays within kContactRelease times both; gaps and contacts shorter than `min_frames` are filled
@@ -325,7 +319,7 @@ void lock_feet(const MotionDatabase& db, const SynthesisOptions& options, motion
     std::vector<double> heights;
     heights.reserve(track.size());
     for (const Vec3& p : track) heights.push_back(p.dot(up));
-    floor = std::min(floor, quantile(std::move(heights), kFloorQuantile));
+    floor = std::min(floor, percentile(std::move(heights), 100.0 * kFloorQuantile));
   }
   const int min_frames =
       static_cast<int>(std::lround(options.contact_min_seconds * clip.frame_rate));

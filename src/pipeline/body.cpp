@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "orate/core/error.hpp"
+#include "orate/core/numeric.hpp"
 
 namespace orate::pipeline {
 namespace {
@@ -31,26 +32,6 @@ double sample(const std::vector<float>& values, const audio::Features& features,
   return values[i] * (1.0 - w) + values[j] * w;
 }
 
-double percentile(std::vector<float> values, double p) {
-  if (values.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(p * static_cast<double>(values.size() - 1));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  return values[k];
-}
-
-std::vector<float> moving_average(const std::vector<float>& x, int half) {
-  if (half <= 0 || x.empty()) return x;
-  std::vector<double> prefix(x.size() + 1, 0.0);
-  for (std::size_t i = 0; i < x.size(); ++i) prefix[i + 1] = prefix[i] + x[i];
-  std::vector<float> out(x.size());
-  const int n = static_cast<int>(x.size());
-  for (int i = 0; i < n; ++i) {
-    const int a = std::max(0, i - half), b = std::min(n, i + half + 1);
-    out[u(i)] = static_cast<float>((prefix[u(b)] - prefix[u(a)]) / (b - a));
-  }
-  return out;
-}
-
 }  // namespace
 
 std::vector<float> speech_envelope(const audio::Features& features, double frame_rate,
@@ -63,7 +44,8 @@ std::vector<float> speech_envelope(const audio::Features& features, double frame
   std::vector<float> envelope(u(frames), 0.0f);
   if (features.frame_count == 0) return envelope;
 
-  const double loudness_scale = percentile(features.rms, kLoudnessPercentile);
+  const double loudness_scale =
+      percentile({features.rms.begin(), features.rms.end()}, 100.0 * kLoudnessPercentile);
   float loudest = 0.0f;
   for (float r : features.rms) loudest = std::max(loudest, r);
   const double gate = loudest * std::pow(10.0, -kSilenceDecibels / 20.0);
@@ -78,7 +60,7 @@ std::vector<float> speech_envelope(const audio::Features& features, double frame
     }
     envelope[u(f)] = static_cast<float>(value);
   }
-  envelope = moving_average(envelope, static_cast<int>(std::lround(kSmoothingSeconds * frame_rate / 2)));
+  envelope = moving_average<float>(envelope, static_cast<int>(std::lround(kSmoothingSeconds * frame_rate / 2)));
   for (int f = 0; f < frames; ++f)
     if (sample(features.rms, features, f / frame_rate) <= gate) envelope[u(f)] = 0.0f;
   return envelope;
