@@ -131,7 +131,10 @@ inline GlbBuilder skinned_triangle(std::vector<std::string> target_names = {"jaw
   for (std::size_t t = 0; t < target_names.size(); ++t) {
     std::vector<float> deltas(9, 0.0f);
     deltas[1] = 0.1f * static_cast<float>(t + 1);  // vertex 0 moves up
-    targets.push_back({{"POSITION", glb.add_accessor(glb.add_view(deltas), kFloat, 3, "VEC3")}});
+    const int accessor = glb.add_accessor(glb.add_view(deltas), kFloat, 3, "VEC3");
+    glb.json["accessors"][accessor]["min"] = {0, 0, 0};  // glTF requires POSITION bounds
+    glb.json["accessors"][accessor]["max"] = {0, deltas[1], 0};
+    targets.push_back({{"POSITION", accessor}});
   }
   if (!targets.empty()) primitive["targets"] = targets;
   nlohmann::json mesh = {{"name", "Body"}, {"primitives", {primitive}}};
