@@ -18,15 +18,7 @@ using ::testing::HasSubstr;
 
 constexpr float kExact = 1e-6f;
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using orate::test::error_of;
 
 Avatar written(const test::GlbBuilder& glb, const std::filesystem::path& path) {
   glb.write(path);

@@ -13,6 +13,7 @@
 #include "orate/body/build.hpp"
 #include "orate/core/error.hpp"
 #include "orate/motion/bvh.hpp"
+#include "test_data.hpp"
 
 namespace orate::body::test {
 
@@ -63,16 +64,7 @@ inline void write_tiny_database(const std::filesystem::path& dir) {
                  "segments": [{"kind": "thanks", "start": 1.0, "end": 2.5}]})");
 }
 
-// The message of the orate::Error that f throws, or "(no error)".
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using orate::test::error_of;
 
 // Onset envelope of speech with `rate` syllable pulses a second, at `fps` frames a second.
 inline std::vector<float> pulse_envelope(double seconds, double fps, double rate) {

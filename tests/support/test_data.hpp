@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <string>
 
+#include "orate/core/error.hpp"
+
 #include <unistd.h>
 
 namespace orate::test {
@@ -32,6 +34,17 @@ inline std::filesystem::path temp_dir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// The message of the orate::Error that f throws, or "(no error)".
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 }  // namespace orate::test
