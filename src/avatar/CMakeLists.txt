@@ -1,5 +1,5 @@
 orate_library(avatar
-  SOURCES glb_container.cpp gltf_loader.cpp vrm.cpp avatar.cpp face_mapping.cpp info.cpp animation_export.cpp
+  SOURCES glb_container.cpp gltf_loader.cpp vrm.cpp avatar.cpp face_mapping.cpp info.cpp animation_export.cpp posing.cpp
   PUBLIC_DEPS orate::core orate::motion orate::face Eigen3::Eigen
   PRIVATE_DEPS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer
                PkgConfig::WEBP)

@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "orate/avatar/posing.hpp"
 #include "orate/core/error.hpp"
 
 namespace orate::avatar {
@@ -84,56 +85,20 @@ std::optional<int> Avatar::find_node(std::string_view name) const {
 }
 
 std::vector<Eigen::Affine3f> Avatar::rest_world_transforms() const {
-  std::vector<Eigen::Affine3f> world(nodes.size(), Eigen::Affine3f::Identity());
-  std::vector<bool> done(nodes.size(), false);
-  // The loader refuses cycles, so walking up to a finished ancestor always ends.
-  std::vector<int> chain;
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    chain.clear();
-    for (int at = static_cast<int>(i); at >= 0 && !done[static_cast<std::size_t>(at)];
-         at = nodes[static_cast<std::size_t>(at)].parent)
-      chain.push_back(at);
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-      auto node = static_cast<std::size_t>(*it);
-      int parent = nodes[node].parent;
-      world[node] = parent >= 0 ? world[static_cast<std::size_t>(parent)] * nodes[node].local_transform()
-                                : nodes[node].local_transform();
-      done[node] = true;
-    }
-  }
-  return world;
+  return world_transforms(nodes);
 }
 
 Bounds Avatar::rest_bounds() const {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   Bounds bounds{Vec3::Constant(kInf), Vec3::Constant(-kInf)};
-  auto world = rest_world_transforms();
-  for (const auto& mesh : meshes) {
-    std::vector<Mat4> joint_matrices;
-    if (mesh.skin >= 0) {
-      const auto& skin = skins[static_cast<std::size_t>(mesh.skin)];
-      for (std::size_t j = 0; j < skin.joints.size(); ++j)
-        joint_matrices.push_back(world[static_cast<std::size_t>(skin.joints[j])].matrix() *
-                                 skin.inverse_bind_matrices[j]);
-    }
-    const Mat4 node_matrix = world[static_cast<std::size_t>(mesh.node)].matrix();
-    for (const auto& primitive : mesh.primitives) {
-      bool skinned = !joint_matrices.empty() && !primitive.joints.empty();
-      for (std::size_t v = 0; v < primitive.positions.size(); ++v) {
-        Vec4 p = primitive.positions[v].homogeneous();
-        Vec4 out = Vec4::Zero();
-        if (skinned) {
-          for (std::size_t k = 0; k < 4; ++k)
-            out += primitive.weights[v][static_cast<int>(k)] *
-                   (joint_matrices[primitive.joints[v][k]] * p);
-        } else {
-          out = node_matrix * p;
-        }
-        bounds.min = bounds.min.cwiseMin(out.head<3>());
-        bounds.max = bounds.max.cwiseMax(out.head<3>());
+  std::vector<PosedMesh> posed;
+  pose_meshes(*this, rest_frame(*this), posed);
+  for (const PosedMesh& mesh : posed)
+    for (const PosedPrimitive& primitive : mesh.primitives)
+      for (const Vec3& p : primitive.positions) {
+        bounds.min = bounds.min.cwiseMin(p);
+        bounds.max = bounds.max.cwiseMax(p);
       }
-    }
-  }
   if (!std::isfinite(bounds.min.x())) return Bounds{};
   return bounds;
 }

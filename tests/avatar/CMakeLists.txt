@@ -3,6 +3,7 @@
 find_library(ORATE_STB_LIBRARY stb REQUIRED)
 orate_test(test_avatar
   SOURCES test_avatar_load.cpp test_avatar_errors.cpp test_face_mapping.cpp test_animation_export.cpp
+          test_posing.cpp
   DEPS orate::avatar nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer PkgConfig::WEBP
        ${ORATE_STB_LIBRARY}
   LABELS unit)

@@ -9,6 +9,7 @@
 #include "../body/body_test_support.hpp"
 #include "../motion/motion_test_support.hpp"
 #include "orate/avatar/animation_export.hpp"
+#include "orate/avatar/posing.hpp"
 #include "orate/core/file.hpp"
 #include "orate/motion/bvh.hpp"
 #include "orate/motion/clip.hpp"
@@ -28,30 +29,10 @@ constexpr int kFrames = 120;
 // tolerance (tests/motion) plus float storage.
 constexpr double kDirectionToleranceDegrees = 1.0;
 constexpr float kWorldTolerance = 1e-4f;
+// A vertex bound to a hand lies within this of the hand joint (metres): the hand's size.
+constexpr float kHandReach = 0.2f;
 
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
-
-// World transforms of the avatar's nodes at one frame of the animation.
-std::vector<Eigen::Affine3f> posed_world(const avatar::Avatar& avatar,
-                                         const avatar::AvatarAnimation& animation, int frame) {
-  std::vector<avatar::Node> nodes = avatar.nodes;
-  for (const avatar::NodeTrack& track : animation.nodes) {
-    if (!track.rotations.empty()) nodes[u(track.node)].rotation = track.rotations[u(frame)];
-    if (!track.translations.empty()) nodes[u(track.node)].translation = track.translations[u(frame)];
-  }
-  std::vector<Eigen::Affine3f> world(nodes.size());
-  std::vector<char> done(nodes.size(), 0);
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    std::vector<int> chain;
-    for (int at = static_cast<int>(i); at >= 0 && !done[u(at)]; at = nodes[u(at)].parent) chain.push_back(at);
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-      const int parent = nodes[u(*it)].parent;
-      world[u(*it)] = (parent >= 0 ? world[u(parent)] : Eigen::Affine3f::Identity()) * nodes[u(*it)].local_transform();
-      done[u(*it)] = 1;
-    }
-  }
-  return world;
-}
 
 Performance performance_with(const motion::Clip& body, int frames) {
   Performance p;
@@ -99,7 +80,7 @@ TEST_F(AvatarAnimation, BodyFollowsTheMocapAndTheFaceDrivesTheMorphTargets) {
   double worst = 0.0;
   for (int f = 0; f < kFrames; f += 7) {
     const auto source = motion::forward_kinematics(take_.skeleton, take_.frames[u(f)]);
-    const auto world = posed_world(avatar_, animation, f);
+    const auto world = avatar::frame_of(avatar_, animation, f).world;
     for (const auto& pair : motion::test::kLimbBones) {
       const Eigen::Vector3f target = world[u(avatar_.humanoid.require(pair.to))].translation() -
                                      world[u(avatar_.humanoid.require(pair.from))].translation();
@@ -116,9 +97,37 @@ TEST_F(AvatarAnimation, BodyFollowsTheMocapAndTheFaceDrivesTheMorphTargets) {
   const int right = avatar_.humanoid.require(motion::Bone::right_foot);
   const float rest_height = std::min(rest[u(left)].translation().y(), rest[u(right)].translation().y());
   for (int f = 0; f < kFrames; f += 10) {
-    const auto world = posed_world(avatar_, animation, f);
+    const auto world = avatar::frame_of(avatar_, animation, f).world;
     EXPECT_NEAR(std::min(world[u(left)].translation().y(), world[u(right)].translation().y()), rest_height, 0.05f)
         << "frame " << f;
+  }
+  // Skinned on the avatar, the vertices bound mostly to a hand stay around that hand.
+  std::vector<avatar::PosedMesh> meshes;
+  for (int f = 0; f < kFrames; f += 30) {
+    const avatar::AvatarFrame frame = avatar::frame_of(avatar_, animation, f);
+    avatar::pose_meshes(avatar_, frame, meshes);
+    for (const motion::Bone bone : {motion::Bone::left_hand, motion::Bone::right_hand}) {
+      const int hand = avatar_.humanoid.require(bone);
+      const Eigen::Vector3f at = frame.world[u(hand)].translation();
+      int bound = 0;
+      for (std::size_t m = 0; m < avatar_.meshes.size(); ++m) {
+        const avatar::Mesh& mesh = avatar_.meshes[m];
+        if (mesh.skin < 0) continue;
+        const auto& joints = avatar_.skins[u(mesh.skin)].joints;
+        for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+          const auto& primitive = mesh.primitives[p];
+          for (std::size_t v = 0; v < primitive.vertex_count(); ++v) {
+            if (primitive.joints.empty()) break;
+            const int k = static_cast<int>(std::max_element(primitive.weights[v].data(), primitive.weights[v].data() + 4) -
+                                           primitive.weights[v].data());
+            if (primitive.weights[v][k] < 0.9f || joints[primitive.joints[v][u(k)]] != hand) continue;
+            ++bound;
+            EXPECT_LT((meshes[m].primitives[p].positions[v] - at).norm(), kHandReach) << "frame " << f;
+          }
+        }
+      }
+      EXPECT_GT(bound, 0);
+    }
   }
   // The face: a weight track per mesh with targets; jawOpen drives the target of that name.
   ASSERT_FALSE(animation.weights.empty());
