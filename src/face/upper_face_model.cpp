@@ -25,8 +25,6 @@ constexpr double kMaxSemitones = 12.0;
 constexpr double kAccentSpreadSeconds = 0.05;
 // The seeded initial history: the mean pose plus this many of its standard deviations x N(0, 1).
 constexpr double kInitialSpread = 0.5;
-// SSIM constants for a dynamic range of 1 (Wang et al. 2004: K1 = 0.01, K2 = 0.03).
-constexpr double kSsimC1 = 0.01 * 0.01, kSsimC2 = 0.03 * 0.03;
 
 using detail::Matrix;
 

@@ -149,27 +149,13 @@ face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
                                     options.eval_every, options.patience, options.verbose);
   const int frames = options.window_frames, a = config.audio_dim();
   const auto channels = config.outputs.size();
-  for (const auto* set : {&train, &validation})
-    for (const auto& r : *set) {
-      if (r.inputs.audio.size() != static_cast<std::size_t>(r.inputs.frame_count) * a ||
-          r.targets.size() != static_cast<std::size_t>(r.inputs.frame_count) * channels)
-        fail("{}: its features or targets do not match the model's layout", r.name);
-    }
-  std::vector<const Recording*> usable;
-  for (const auto& r : train)
-    if (r.inputs.frame_count >= frames) usable.push_back(&r);
-  if (usable.empty())
-    fail("train face: no training recording is at least {} frames long ({:.1f} s)", frames,
-         frames / config.fps);
+  const std::vector<const Recording*> usable = detail::usable_recordings(
+      train, validation, a, channels, frames, config.fps, "train face");
 
   // Normalisation statistics over every training frame.
   detail::ColumnMoments audio_moments(static_cast<std::size_t>(a));
   for (const auto& r : train) audio_moments.add_rows(r.inputs.audio);
-  std::vector<float> mean(static_cast<std::size_t>(a)), stddev(static_cast<std::size_t>(a));
-  for (std::size_t k = 0; k < mean.size(); ++k) {
-    mean[k] = static_cast<float>(audio_moments.mean(k));
-    stddev[k] = static_cast<float>(audio_moments.stddev(k, 1e-6));
-  }
+  const std::vector<float> mean = audio_moments.means(), stddev = audio_moments.stddevs(1e-6);
   // Loss weights per channel: 1 / the standard deviation of its training targets, floored so a
   // channel that never moves is not amplified, and scaled to a mean of 1.
   constexpr double kMinChannelSpread = 0.02;

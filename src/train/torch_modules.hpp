@@ -173,11 +173,44 @@ class ColumnMoments {
     return std::sqrt(std::max(sum2_[k] / count_ - m * m, min_variance));
   }
   double count() const { return count_; }
+  // Every column's mean and standard deviation (variance floored at `min_variance`), as floats.
+  std::vector<float> means() const {
+    std::vector<float> out(sum_.size());
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = static_cast<float>(mean(k));
+    return out;
+  }
+  std::vector<float> stddevs(double min_variance = 0.0) const {
+    std::vector<float> out(sum_.size());
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = static_cast<float>(stddev(k, min_variance));
+    return out;
+  }
 
  private:
   std::vector<double> sum_, sum2_;
   double count_ = 0;
 };
+
+// Checks that every recording's features and targets have the model's layout (audio_dim and
+// channels per frame), then returns the training recordings at least `frames` long; throws
+// orate::Error naming the recording, or `command` when none is long enough.
+template <typename Recording>
+std::vector<const Recording*> usable_recordings(const std::vector<Recording>& train,
+                                                const std::vector<Recording>& validation,
+                                                int audio_dim, std::size_t channels, int frames,
+                                                double fps, const char* command) {
+  for (const auto* set : {&train, &validation})
+    for (const auto& r : *set)
+      if (r.inputs.audio.size() != static_cast<std::size_t>(r.inputs.frame_count) * static_cast<std::size_t>(audio_dim) ||
+          r.targets.size() != static_cast<std::size_t>(r.inputs.frame_count) * channels)
+        fail("{}: its features or targets do not match the model's layout", r.name);
+  std::vector<const Recording*> usable;
+  for (const auto& r : train)
+    if (r.inputs.frame_count >= frames) usable.push_back(&r);
+  if (usable.empty())
+    fail("{}: no training recording is at least {} frames long ({:.1f} s)", command, frames,
+         frames / fps);
+  return usable;
+}
 
 // A training window: `frames` frames of a recording from `start` (the length is the trainer's).
 template <typename Recording>

@@ -20,9 +20,6 @@ using detail::Block;
 using detail::FeedForward;
 using torch::indexing::Slice;
 
-// SSIM constants for a dynamic range of 1 (as face::upper_face_ssim).
-constexpr double kSsimC1 = 0.01 * 0.01, kSsimC2 = 0.03 * 0.03;
-
 struct DecoderLayerImpl : torch::nn::Module {
   explicit DecoderLayerImpl(const face::UpperFaceModelConfig& c)
       : norm1(register_module("norm1", detail::layer_norm(c.model_dim))),
@@ -138,8 +135,8 @@ torch::Tensor upper_face_loss(const torch::Tensor& predicted, const torch::Tenso
   auto dp = predicted - mp, dt = target - mt;
   auto vp = dp.square().mean({1, 2}), vt = dt.square().mean({1, 2}), cov = (dp * dt).mean({1, 2});
   mp = mp.flatten(), mt = mt.flatten();
-  auto ssim = (2 * mp * mt + kSsimC1) * (2 * cov + kSsimC2) /
-              ((mp.square() + mt.square() + kSsimC1) * (vp + vt + kSsimC2));
+  auto ssim = (2 * mp * mt + face::kSsimC1) * (2 * cov + face::kSsimC2) /
+              ((mp.square() + mt.square() + face::kSsimC1) * (vp + vt + face::kSsimC2));
   return (1 - ssim).mean() + l2_weight * (predicted - target).square().mean();
 }
 
@@ -181,28 +178,15 @@ face::UpperFaceModelWeights train_upper_face_model(
   // Whole chunks cover the rollout; the window adds the history before and the lookahead after.
   const int chunks = (options.rollout_frames + K - 1) / K, rollout = chunks * K;
   const int window = H + rollout + config.lookahead_frames();
-  for (const auto* set : {&train, &validation})
-    for (const auto& r : *set)
-      if (r.inputs.audio.size() != static_cast<std::size_t>(r.inputs.frame_count) * a ||
-          r.targets.size() != static_cast<std::size_t>(r.inputs.frame_count) * channels)
-        fail("{}: its features or targets do not match the model's layout", r.name);
-  std::vector<const UpperFaceRecording*> usable;
-  for (const auto& r : train)
-    if (r.inputs.frame_count >= window) usable.push_back(&r);
-  if (usable.empty())
-    fail("train upper-face: no training recording is at least {} frames long ({:.1f} s)", window,
-         window / config.fps);
+  const std::vector<const UpperFaceRecording*> usable = detail::usable_recordings(
+      train, validation, a, channels, window, config.fps, "train upper-face");
 
   detail::ColumnMoments audio_moments(static_cast<std::size_t>(a)), pose_moments(channels);
   for (const auto& r : train) {
     audio_moments.add_rows(r.inputs.audio);
     pose_moments.add_rows(r.targets);
   }
-  std::vector<float> mean(static_cast<std::size_t>(a)), stddev(static_cast<std::size_t>(a));
-  for (std::size_t k = 0; k < mean.size(); ++k) {
-    mean[k] = static_cast<float>(audio_moments.mean(k));
-    stddev[k] = static_cast<float>(audio_moments.stddev(k, 1e-6));
-  }
+  const std::vector<float> mean = audio_moments.means(), stddev = audio_moments.stddevs(1e-6);
 
   torch::manual_seed(options.seed);
   at::set_num_threads(options.threads);
@@ -295,10 +279,8 @@ face::UpperFaceModelWeights train_upper_face_model(
   w.config = config;
   w.audio_mean = mean;
   w.audio_stddev = stddev;
-  for (std::size_t k = 0; k < channels; ++k) {
-    w.pose_mean.push_back(static_cast<float>(pose_moments.mean(k)));
-    w.pose_stddev.push_back(static_cast<float>(pose_moments.stddev(k)));
-  }
+  w.pose_mean = pose_moments.means();
+  w.pose_stddev = pose_moments.stddevs();
   w.tensors = detail::export_tensors(*net, face::upper_face_model_tensor_shapes(config),
                                      "upper-face network");
   return w;

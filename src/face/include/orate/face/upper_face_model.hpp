@@ -144,7 +144,9 @@ class LearnedUpperFace final : public UpperFaceModel {
 
 // The paper's equation 2 without the "1 −": the SSIM of two equally sized images (here frames x
 // channels of weights, frame-major), with the image means, variances and covariance over all
-// their values and the standard constants for a dynamic range of 1, C1 = 0.01², C2 = 0.03².
+// their values and the standard constants for a dynamic range of 1, C1 = 0.01², C2 = 0.03²
+// (the training loss uses the same).
+inline constexpr double kSsimC1 = 0.01 * 0.01, kSsimC2 = 0.03 * 0.03;
 double upper_face_ssim(std::span<const float> predicted, std::span<const float> target);
 
 // The mean SSIM of the windows of `window` frames (all channels) starting every `stride` frames
