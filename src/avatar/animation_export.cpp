@@ -117,6 +117,7 @@ AvatarSkeleton avatar_skeleton(const Avatar& avatar) {
     joint.offset = (scale * n.translation).cast<double>();
     joint_of_node[u(node)] = out.skeleton.add_joint(std::move(joint));
     out.node_of_joint.push_back(node);
+    out.parent_scale.push_back(scale);
     out.rest.rotations.push_back(n.rotation.cast<double>().normalized());
     out.rest.translations.push_back(out.skeleton.joint(joint_of_node[u(node)]).offset);
   }

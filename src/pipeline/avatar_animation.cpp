@@ -57,11 +57,8 @@ void add_body(const motion::Clip& body, const avatar::Avatar& avatar, avatar::Av
     if (!rig.bones.bone_of(j)) continue;
     avatar::NodeTrack track;
     track.node = rig.node_of_joint[u(j)];
-    const avatar::Node& node = avatar.nodes[u(track.node)];
     // Node translations live in the parent's (possibly scaled) space.
-    float parent_scale = 1.0f;
-    for (int at = node.parent; at >= 0; at = avatar.nodes[u(at)].parent)
-      parent_scale *= avatar.nodes[u(at)].scale.mean();
+    const float parent_scale = rig.parent_scale[u(j)];
     for (int f = 0; f < out.frames; ++f) {
       const motion::Pose& pose = on_avatar.frames[u(std::min(f, on_avatar.frame_count() - 1))];
       track.rotations.push_back(pose.rotations[u(j)].cast<float>().normalized());

@@ -49,6 +49,8 @@ TEST(AvatarSkeleton, NodesParentsFirstWithTheArmaturesScale) {
   EXPECT_EQ(rig.skeleton.joint(1).parent, 0);
   EXPECT_NEAR(rig.skeleton.joint(1).offset.y(), 1.0, kExact);   // metres, as the world has it
   EXPECT_NEAR(rig.skeleton.joint(2).offset.y(), 0.2, kExact);
+  EXPECT_NEAR(rig.parent_scale[1], 0.01f, kExact);
+  EXPECT_NEAR(rig.parent_scale[0], 1.0f, kExact);
   EXPECT_EQ(rig.bones.find(motion::Bone::hips), 1);
   const auto world = motion::forward_kinematics(rig.skeleton, rig.rest);
   const auto rest = avatar.rest_world_transforms();

@@ -34,6 +34,9 @@ struct AvatarSkeleton {
   motion::BoneMap bones;      // the avatar's humanoid bones, as joints of `skeleton`
   motion::Pose rest;          // the nodes' rest rotations and translations (scale is not kept)
   std::vector<int> node_of_joint;  // avatar node index of each joint
+  // Per joint: the uniform scale of its node's ancestors, which its translation is multiplied by
+  // in `skeleton` (divide by it to get back the node's own translation).
+  std::vector<float> parent_scale;
 };
 
 // Throws orate::Error naming the avatar when it has no humanoid bones to animate.
