@@ -1,16 +1,19 @@
-// A performance on an avatar (the shared brunette-t.glb): the face through its morph targets, the
-// ZEGGS mocap retargeted onto its skeleton, and the animated GLB written back.
+// A performance on an avatar (the shared brunette-t.glb): the face through its morph targets and
+// eye bones, the ZEGGS mocap retargeted onto its skeleton, and the animated GLB written back.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "../body/body_test_support.hpp"
 #include "../motion/motion_test_support.hpp"
 #include "orate/avatar/animation_export.hpp"
 #include "orate/avatar/posing.hpp"
 #include "orate/core/file.hpp"
+#include "orate/face/eyes.hpp"
 #include "orate/motion/bvh.hpp"
 #include "orate/motion/clip.hpp"
 #include "orate/motion/retarget.hpp"
@@ -31,6 +34,8 @@ constexpr double kDirectionToleranceDegrees = 1.0;
 constexpr float kWorldTolerance = 1e-4f;
 // A vertex bound to a hand lies within this of the hand joint (metres): the hand's size.
 constexpr float kHandReach = 0.2f;
+// Gaze angles of the posed eyes against the face track's (degrees): float rounding.
+constexpr double kGazeToleranceDegrees = 0.01;
 
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
 
@@ -42,6 +47,36 @@ Performance performance_with(const motion::Clip& body, int frames) {
   p.body = BodyPerformance{};
   p.body->clip = body;
   return p;
+}
+
+using face::BlendShape;
+
+// Frames of gaze: 0 at the camera; 1 both eyes fully to the subject's right (the left eye in, the
+// right eye out); 2 half down; 3 half to the subject's left and half up.
+Performance gaze_performance() {
+  Performance p;
+  p.face = face::FaceTrack::neutral(30.0, 4);
+  p.face.set(1, BlendShape::eyeLookInLeft, 1.0f);
+  p.face.set(1, BlendShape::eyeLookOutRight, 1.0f);
+  for (BlendShape s : {BlendShape::eyeLookDownLeft, BlendShape::eyeLookDownRight})
+    p.face.set(2, s, 0.5f);
+  for (BlendShape s : {BlendShape::eyeLookOutLeft, BlendShape::eyeLookInRight,
+                       BlendShape::eyeLookUpLeft, BlendShape::eyeLookUpRight})
+    p.face.set(3, s, 0.5f);
+  return p;
+}
+// The gaze's yaw (> 0 towards the subject's right, -X) and pitch (> 0 down) of each frame, in
+// degrees, the same for both eyes.
+constexpr double kRadiansToDegrees = 180.0 / std::numbers::pi;
+constexpr double kYaw = face::kEyeYawRadians * kRadiansToDegrees;
+constexpr double kPitch = face::kEyePitchRadians * kRadiansToDegrees;
+constexpr std::array<std::array<double, 2>, 4> kGaze{
+    {{0.0, 0.0}, {kYaw, 0.0}, {0.0, 0.5 * kPitch}, {-0.5 * kYaw, -0.5 * kPitch}}};
+
+// Yaw and pitch (degrees) of a world direction, the avatar facing +Z.
+std::array<double, 2> yaw_pitch_of(const Eigen::Vector3f& direction) {
+  const Eigen::Vector3d d = direction.cast<double>().normalized();
+  return {std::atan2(-d.x(), d.z()) * kRadiansToDegrees, std::asin(-d.y()) * kRadiansToDegrees};
 }
 
 class AvatarAnimation : public ::testing::Test {
@@ -140,6 +175,107 @@ TEST_F(AvatarAnimation, BodyFollowsTheMocapAndTheFaceDrivesTheMorphTargets) {
   for (int f = 0; f < kFrames; ++f)
     EXPECT_FLOAT_EQ(track->weights[u(f) * u(track->targets) + u(jaw.front().target)],
                     static_cast<float>(f % 30) / 30.0f);
+}
+
+TEST_F(AvatarAnimation, EyeBonesFollowTheGaze) {
+  const int eyes[] = {avatar_.humanoid.left_eye, avatar_.humanoid.right_eye};
+  ASSERT_GE(eyes[0], 0);
+  ASSERT_GE(eyes[1], 0);
+  const avatar::AvatarAnimation animation = avatar_animation(gaze_performance(), avatar_);
+  const auto rest = avatar_.rest_world_transforms();
+  for (const int eye : eyes) {
+    ASSERT_EQ(std::count_if(animation.nodes.begin(), animation.nodes.end(),
+                            [&](const avatar::NodeTrack& t) { return t.node == eye; }),
+              1);
+    // The eye's forward axis: world +Z at rest, in the eye's own frame.
+    const Eigen::Vector3f forward = rest[u(eye)].linear().inverse() * Eigen::Vector3f::UnitZ();
+    const auto posed_forward = [&](int f) -> Eigen::Vector3f {
+      return avatar::frame_of(avatar_, animation, f).world[u(eye)].linear() * forward;
+    };
+    for (int f = 0; f < 4; ++f) {
+      const auto [yaw, pitch] = yaw_pitch_of(posed_forward(f));
+      std::printf("%s frame %d: yaw %.3f pitch %.3f degrees (expected %.3f %.3f)\n",
+                  avatar_.nodes[u(eye)].name.c_str(), f, yaw, pitch, kGaze[u(f)][0],
+                  kGaze[u(f)][1]);
+      EXPECT_NEAR(yaw, kGaze[u(f)][0], kGazeToleranceDegrees) << "frame " << f;
+      EXPECT_NEAR(pitch, kGaze[u(f)][1], kGazeToleranceDegrees) << "frame " << f;
+    }
+    // To the subject's right is towards -X; down is towards -Y; no gaze is the rest rotation.
+    EXPECT_LT(posed_forward(1).x(), -0.5f);
+    EXPECT_LT(posed_forward(2).y(), -0.2f);
+    EXPECT_LT(avatar::frame_of(avatar_, animation, 0)
+                  .nodes[u(eye)]
+                  .rotation.angularDistance(avatar_.nodes[u(eye)].rotation),
+              1e-6f);
+  }
+}
+
+TEST_F(AvatarAnimation, EyesTurnWithinTheMovingHead) {
+  // The gaze with the ZEGGS body: seen from the head, each eye turns as it does at rest.
+  Performance moving = gaze_performance();
+  moving.body = BodyPerformance{};
+  moving.body->clip = take_;
+  const avatar::AvatarAnimation still = avatar_animation(gaze_performance(), avatar_);
+  const avatar::AvatarAnimation animation = avatar_animation(moving, avatar_);
+  const int head = avatar_.humanoid.require(motion::Bone::head);
+  for (const int eye : {avatar_.humanoid.left_eye, avatar_.humanoid.right_eye})
+    for (int f = 0; f < 4; ++f) {
+      const auto at_rest = avatar::frame_of(avatar_, still, f).world;
+      const auto posed = avatar::frame_of(avatar_, animation, f).world;
+      const auto in_head = [&](const std::vector<Eigen::Affine3f>& world) -> Eigen::Matrix3f {
+        return world[u(head)].rotation().transpose() * world[u(eye)].rotation();
+      };
+      ASSERT_GT((posed[u(head)].rotation() - at_rest[u(head)].rotation()).norm(), 0.05f)
+          << "the head should move in frame " << f;
+      EXPECT_LT((in_head(posed) - in_head(at_rest)).norm(), 1e-4f) << "frame " << f;
+    }
+}
+
+TEST_F(AvatarAnimation, EyeballsTurnOnceAndEyelessAvatarsKeepTheirGazeTargets) {
+  // Ready Player Me's eye meshes have eyeLook* targets of their own, which turn the eyeballs
+  // about 22 degrees: with the eye bones turning them, those stay at rest, while the head mesh's
+  // (the lids following the gaze) are driven.
+  const auto weight_of = [](const avatar::Avatar& avatar, const avatar::AvatarAnimation& animation,
+                            const std::string& mesh_name, int frame) {
+    const auto refs = avatar.morph_targets_named("eyeLookInLeft");
+    const auto ref = std::find_if(refs.begin(), refs.end(), [&](const avatar::MorphTargetRef& r) {
+      return avatar.meshes[u(r.mesh)].name == mesh_name;
+    });
+    if (ref == refs.end()) {
+      ADD_FAILURE() << mesh_name << " has no eyeLookInLeft";
+      return NAN;
+    }
+    return avatar::frame_of(avatar, animation, frame).weights[u(ref->mesh)][u(ref->target)];
+  };
+  const avatar::AvatarAnimation animation = avatar_animation(gaze_performance(), avatar_);
+  EXPECT_FLOAT_EQ(weight_of(avatar_, animation, "EyeLeft", 1), 0.0f);
+  EXPECT_FLOAT_EQ(weight_of(avatar_, animation, "Wolf3D_Head", 1), 1.0f);
+  // The pupil (the eye mesh's front-most vertex) turns about the eye's centre by the gaze's yaw,
+  // not by the bone's and the target's together.
+  std::size_t eye_mesh = 0;
+  while (avatar_.meshes[eye_mesh].name != "EyeLeft") ++eye_mesh;
+  std::vector<avatar::PosedMesh> at_rest, turned;
+  avatar::pose_meshes(avatar_, avatar::frame_of(avatar_, animation, 0), at_rest);
+  avatar::pose_meshes(avatar_, avatar::frame_of(avatar_, animation, 1), turned);
+  const auto& before = at_rest[eye_mesh].primitives[0].positions;
+  const auto pupil = static_cast<std::size_t>(
+      std::max_element(before.begin(), before.end(),
+                       [](const avatar::Vec3& a, const avatar::Vec3& b) { return a.z() < b.z(); }) -
+      before.begin());
+  const Eigen::Vector3f centre =
+      avatar_.rest_world_transforms()[u(avatar_.humanoid.left_eye)].translation();
+  const double turn = yaw_pitch_of(turned[eye_mesh].primitives[0].positions[pupil] - centre)[0] -
+                      yaw_pitch_of(before[pupil] - centre)[0];
+  std::printf("left pupil turned %.3f degrees to the subject's right for a gaze of %.3f\n", turn,
+              kYaw);
+  EXPECT_NEAR(turn, kYaw, kGazeToleranceDegrees);
+
+  // Without eye bones: no eye tracks, and the eye meshes' gaze targets are driven as before.
+  avatar::Avatar eyeless = avatar_;
+  eyeless.humanoid.left_eye = eyeless.humanoid.right_eye = -1;
+  const avatar::AvatarAnimation on_eyeless = avatar_animation(gaze_performance(), eyeless);
+  EXPECT_TRUE(on_eyeless.nodes.empty());
+  EXPECT_FLOAT_EQ(weight_of(eyeless, on_eyeless, "EyeLeft", 1), 1.0f);
 }
 
 TEST_F(AvatarAnimation, GlbHoldsOneAnimationAndBadInputIsAClearError) {

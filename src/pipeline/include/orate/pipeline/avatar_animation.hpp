@@ -14,10 +14,13 @@
 namespace orate::pipeline {
 
 // One keyframe per face frame. Every mesh node with morph targets gets a weight track (targets
-// nothing drives keep their default weight); with body motion, every humanoid bone of the avatar
-// gets a rotation track and the hips a translation track (the body retargeted by rest-pose
-// alignment, motion::retarget, onto the avatar's rest pose). Throws orate::Error when the avatar
-// has nothing to animate (no morph targets and no body, or a body and no humanoid skeleton).
+// nothing drives keep their default weight); the avatar's eye bones (Humanoid::left_eye,
+// right_eye) get rotation tracks turning them, within the head, by the face's eyeLook* gaze, and
+// gaze morph targets that would turn the eyeballs a second time keep their default weight; with
+// body motion, every humanoid bone of the avatar gets a rotation track and the hips a translation
+// track (the body retargeted by rest-pose alignment, motion::retarget, onto the avatar's rest
+// pose). Throws orate::Error when the avatar has nothing to animate (no morph targets, no eye
+// bones and no body, or a body and no humanoid skeleton).
 avatar::AvatarAnimation avatar_animation(const Performance& performance,
                                          const avatar::Avatar& avatar);
 
