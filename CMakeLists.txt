@@ -35,9 +35,10 @@ find_package(meshoptimizer REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
-pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 # pocketsphinx.pc (via sphinxbase.pc) names /usr/include/sphinxbase, which Debian does not ship:
 # keep only the include folders that exist.
 pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)

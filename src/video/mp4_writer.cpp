@@ -5,7 +5,6 @@ extern "C" {
 #include <libavformat/avformat.h>
 #include <libavutil/channel_layout.h>
 #include <libavutil/opt.h>
-#include <libswscale/swscale.h>
 }
 
 #include <algorithm>
@@ -52,7 +51,46 @@ using CodecHandle = CHandle<AVCodecContext, free_codec>;
 using FrameHandle = CHandle<AVFrame, free_frame>;
 using PacketHandle = CHandle<AVPacket, free_packet>;
 using FormatHandle = CHandle<AVFormatContext, free_format>;
-using ScaleHandle = CHandle<SwsContext, sws_freeContext>;
+
+// BT.709 limited range (what players assume for HD video) in 16.16 fixed point: Y from each
+// pixel, Cb and Cr from the mean of each 2x2 block. By hand because swscale's generic RGBA path
+// took about 17 ms a 720p frame here, as long as the x264 encode itself; this takes about 2.
+constexpr int fixed(double v) { return static_cast<int>(v * 65536.0 + (v < 0 ? -0.5 : 0.5)); }
+constexpr double kLuma = 219.0 / 255.0, kChroma = 224.0 / 255.0;
+constexpr int kYr = fixed(0.2126 * kLuma), kYg = fixed(0.7152 * kLuma), kYb = fixed(0.0722 * kLuma);
+constexpr int kUr = fixed(-0.2126 / 1.8556 * kChroma), kUg = fixed(-0.7152 / 1.8556 * kChroma),
+              kUb = fixed(0.5 * kChroma);
+constexpr int kVr = fixed(0.5 * kChroma), kVg = fixed(-0.7152 / 1.5748 * kChroma),
+              kVb = fixed(-0.0722 / 1.5748 * kChroma);
+constexpr int kHalf = 1 << 15;
+
+void rgba_to_yuv420(const std::uint8_t* rgba, int stride, int width, int height, AVFrame& yuv) {
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* row = rgba + static_cast<std::ptrdiff_t>(y) * stride;
+    std::uint8_t* luma = yuv.data[0] + static_cast<std::ptrdiff_t>(y) * yuv.linesize[0];
+    for (int x = 0; x < width; ++x) {
+      const std::uint8_t* p = row + 4 * x;
+      luma[x] = static_cast<std::uint8_t>(16 + ((kYr * p[0] + kYg * p[1] + kYb * p[2] + kHalf) >> 16));
+    }
+  }
+  for (int y = 0; y < height / 2; ++y) {
+    const std::uint8_t* top = rgba + static_cast<std::ptrdiff_t>(2 * y) * stride;
+    const std::uint8_t* bottom = top + stride;
+    std::uint8_t* cb = yuv.data[1] + static_cast<std::ptrdiff_t>(y) * yuv.linesize[1];
+    std::uint8_t* cr = yuv.data[2] + static_cast<std::ptrdiff_t>(y) * yuv.linesize[2];
+    for (int x = 0; x < width / 2; ++x) {
+      const std::uint8_t* a = top + 8 * x;
+      const std::uint8_t* b = bottom + 8 * x;
+      // Sums of four pixels: the 16.16 coefficients then need two more bits of shift.
+      const int r = a[0] + a[4] + b[0] + b[4], g = a[1] + a[5] + b[1] + b[5],
+                bl = a[2] + a[6] + b[2] + b[6];
+      cb[x] = static_cast<std::uint8_t>(128 + ((kUr * r + kUg * g + kUb * bl + (kHalf << 2)) >> 18));
+      cr[x] = static_cast<std::uint8_t>(128 + ((kVr * r + kVg * g + kVb * bl + (kHalf << 2)) >> 18));
+    }
+  }
+}
+
+}  // namespace
 
 void check_options(const std::filesystem::path& path, const VideoOptions& o) {
   auto where = path.string();
@@ -64,9 +102,12 @@ void check_options(const std::filesystem::path& path, const VideoOptions& o) {
   if (o.crf < 0 || o.crf > 51) fail("{}: CRF {} is out of range [0, 51]", where, o.crf);
   if (o.audio_bitrate < 16000 || o.audio_bitrate > 320000)
     fail("{}: audio bitrate {} is out of range [16000, 320000]", where, o.audio_bitrate);
+  static constexpr std::string_view kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",
+                                                  "fast", "medium", "slow", "slower", "veryslow"};
+  if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets))
+    fail("{}: unknown x264 preset '{}' (ultrafast, superfast, veryfast, faster, fast, medium, "
+         "slow, slower, veryslow)", where, o.preset);
 }
-
-}  // namespace
 
 struct Mp4Writer::State {
   std::filesystem::path path;
@@ -79,7 +120,6 @@ struct Mp4Writer::State {
   CodecHandle audio_codec;
   AVStream* video_stream = nullptr;
   AVStream* audio_stream = nullptr;
-  ScaleHandle scaler;
   FrameHandle yuv;
   FrameHandle audio_frame;
   PacketHandle packet;
@@ -154,13 +194,6 @@ struct Mp4Writer::State {
     yuv->width = options.width;
     yuv->height = options.height;
     if (av_frame_get_buffer(yuv.get(), 0) < 0) fail("{}: out of memory", path.string());
-    scaler.reset(sws_getContext(options.width, options.height, AV_PIX_FMT_RGBA, options.width,
-                                options.height, AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr,
-                                nullptr));
-    if (!scaler) fail("{}: cannot set up colour conversion", path.string());
-    // BT.709, limited range: what players assume for HD video.
-    sws_setColorspaceDetails(scaler.get(), sws_getCoefficients(SWS_CS_DEFAULT), 1,
-                             sws_getCoefficients(SWS_CS_ITU709), 0, 0, 1 << 16, 1 << 16);
   }
 
   void open_audio() {
@@ -211,7 +244,7 @@ struct Mp4Writer::State {
       source += static_cast<std::size_t>(options.height - 1) * stride;
       source_stride = -stride;
     }
-    sws_scale(scaler.get(), &source, &source_stride, 0, options.height, yuv->data, yuv->linesize);
+    rgba_to_yuv420(source, source_stride, options.width, options.height, *yuv);
     yuv->pts = video_frames++;
     encode(video_codec.get(), video_stream, yuv.get());
   }

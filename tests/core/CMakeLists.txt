@@ -1,1 +1,2 @@
-orate_test(test_core SOURCES test_utf8.cpp test_file.cpp test_timeline.cpp DEPS orate::core LABELS unit)
+orate_test(test_core SOURCES test_utf8.cpp test_file.cpp test_timeline.cpp test_progress.cpp
+  DEPS orate::core LABELS unit)

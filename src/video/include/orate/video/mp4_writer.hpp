@@ -30,6 +30,10 @@ struct VideoOptions {
   bool bottom_up = false;           // rows arrive bottom row first (OpenGL read-back)
 };
 
+// Throws orate::Error naming `path` for options out of range (Mp4Writer checks them too; this lets
+// a caller refuse bad options before hours of work).
+void check_options(const std::filesystem::path& path, const VideoOptions& options);
+
 class Mp4Writer {
  public:
   // `audio` may be null (a silent video); it is copied. Throws orate::Error naming the path for an
