@@ -68,13 +68,22 @@ Framebuffer::Framebuffer(int width, int height, int samples)
   const bool multisampled = samples_ > 1;
 
   glCreateFramebuffers(1, &draw_fbo_);
-  glCreateRenderbuffers(1, &color_);
   glCreateRenderbuffers(1, &depth_);
-  glNamedRenderbufferStorageMultisample(color_, multisampled ? samples_ : 0, GL_RGBA8, width,
-                                        height);
   glNamedRenderbufferStorageMultisample(depth_, multisampled ? samples_ : 0, GL_DEPTH_COMPONENT24,
                                         width, height);
-  glNamedFramebufferRenderbuffer(draw_fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+  if (multisampled) {
+    glCreateRenderbuffers(1, &color_);
+    glNamedRenderbufferStorageMultisample(color_, samples_, GL_RGBA8, width, height);
+    glNamedFramebufferRenderbuffer(draw_fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+  } else {
+    glCreateTextures(GL_TEXTURE_2D, 1, &color_);
+    glTextureStorage2D(color_, 1, GL_RGBA8, width, height);
+    glTextureParameteri(color_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(color_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(color_, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(color_, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glNamedFramebufferTexture(draw_fbo_, GL_COLOR_ATTACHMENT0, color_, 0);
+  }
   glNamedFramebufferRenderbuffer(draw_fbo_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
   if (glCheckNamedFramebufferStatus(draw_fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     fail("OpenGL: the {}x{} framebuffer ({} samples) is incomplete", width, height, samples_);
@@ -89,9 +98,11 @@ Framebuffer::Framebuffer(int width, int height, int samples)
 
 Framebuffer::~Framebuffer() {
   const GLuint framebuffers[] = {draw_fbo_, resolve_fbo_};
-  const GLuint renderbuffers[] = {color_, depth_, resolve_color_};
+  const GLuint renderbuffers[] = {depth_, resolve_color_};
   glDeleteFramebuffers(2, framebuffers);
-  glDeleteRenderbuffers(3, renderbuffers);
+  glDeleteRenderbuffers(2, renderbuffers);
+  if (samples_ > 1) glDeleteRenderbuffers(1, &color_);
+  else glDeleteTextures(1, &color_);
 }
 
 void Framebuffer::bind() const {
@@ -112,6 +123,23 @@ void Framebuffer::read_rgba(std::span<std::uint8_t> rgba) const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+}
+
+void Framebuffer::read_rgba_region(int x, int y, int w, int h, std::span<std::uint8_t> rgba) const {
+  if (rgba.size() != static_cast<std::size_t>(width_) * height_ * 4)
+    fail("framebuffer read-back needs {} bytes, got {}", static_cast<std::size_t>(width_) * height_ * 4, rgba.size());
+  if (x < 0 || y < 0 || w <= 0 || h <= 0 || x + w > width_ || y + h > height_)
+    fail("framebuffer region {}x{} at ({}, {}) is outside the {}x{} target", w, h, x, y, width_, height_);
+  if (resolve_fbo_)
+    glBlitNamedFramebuffer(draw_fbo_, resolve_fbo_, x, y, x + w, y + h, x, y, x + w, y + h,
+                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_ ? resolve_fbo_ : draw_fbo_);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glPixelStorei(GL_PACK_ROW_LENGTH, width_);
+  glReadPixels(x, y, w, h, GL_RGBA, GL_UNSIGNED_BYTE,
+               rgba.data() + (static_cast<std::size_t>(y) * width_ + x) * 4);
+  glPixelStorei(GL_PACK_ROW_LENGTH, 0);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
 }
 

@@ -58,10 +58,17 @@ class Framebuffer {
 
   // RGBA8, width * height * 4 bytes, bottom row first (OpenGL's order).
   void read_rgba(std::span<std::uint8_t> rgba) const;
+  // The pixels of the rectangle (x, y, w, h; y from the bottom) into their place in `rgba`, a
+  // whole frame as read_rgba gives it.
+  void read_rgba_region(int x, int y, int w, int h, std::span<std::uint8_t> rgba) const;
+  // A single-sampled target's colour as a texture (for a post pass); 0 when multisampled.
+  unsigned color_texture() const { return samples_ > 1 ? 0 : color_; }
 
  private:
   int width_, height_, samples_;
-  unsigned draw_fbo_ = 0, color_ = 0, depth_ = 0;      // multisampled (or the only) target
+  // The multisampled (or the only) target: colour is a renderbuffer when multisampled, else a
+  // texture.
+  unsigned draw_fbo_ = 0, color_ = 0, depth_ = 0;
   unsigned resolve_fbo_ = 0, resolve_color_ = 0;       // single-sampled copy for read-back
 };
 
