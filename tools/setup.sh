@@ -26,13 +26,13 @@ packages=(
   # avatar: glTF/GLB/VRM (tinygltf decodes PNG/JPEG with stb; nlohmann-json3-dev is listed above)
   libtinygltf-dev libstb-dev libmeshoptimizer-dev libwebp-dev
   # video: H.264 (libx264) + AAC in MP4
-  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
+  libavcodec-dev libavformat-dev libavutil-dev
   # text: jieba's Mandarin word dictionary (dict.txt, MIT)
   python3-jieba
   # train (offline only, `orate train face`): libtorch; OpenBLAS so it does not use the reference BLAS
   libtorch-dev libopenblas0-pthread
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev python3 sox
+  libgtest-dev libgmock-dev libbenchmark-dev python3 sox ffmpeg
 )
 
 if [[ "${ORATE_SKIP_APT:-0}" != 1 ]]; then

@@ -1,6 +1,8 @@
 // orate: text and speech to avatar animation. This file only parses options and calls
 // pipeline/; every error reaches the user as one line on stderr and a non-zero exit status.
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -14,11 +16,13 @@
 #include "orate/core/error.hpp"
 #include "orate/core/file.hpp"
 #include "orate/core/log.hpp"
+#include "orate/core/progress.hpp"
 #include "orate/face/livelink_csv.hpp"
 #include "orate/motion/bvh.hpp"
 #include "orate/pipeline/analyze.hpp"
 #include "orate/pipeline/animate.hpp"
 #include "orate/pipeline/body_eval.hpp"
+#include "orate/pipeline/render_video.hpp"
 #include "orate/speech/tts.hpp"
 #include "face_commands.hpp"
 
@@ -146,7 +150,30 @@ struct Options {
   std::string avatar;
   std::uint64_t seed = 0;
   double temperature = 0.1;
+  // video (orate render / say, .mp4 and .png outputs)
+  std::string camera = "upper";
+  int width = 1280;
+  int height = 720;
+  std::string antialias = "fxaa";
+  std::string background = "#eeeef2";
+  std::string background_image;
+  bool no_floor = false;
+  int crf = 20;
+  std::string preset = "veryfast";
+  std::string frames_dir;
+  std::optional<double> still_at;
 };
+
+// "#rrggbb" or "rrggbb" as sRGB in [0, 1].
+Eigen::Vector3f parse_colour(const std::string& text) {
+  const std::string hex = !text.empty() && text[0] == '#' ? text.substr(1) : text;
+  if (hex.size() != 6 || hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+    fail("--background '{}' is not a colour like #eeeef2", text);
+  Eigen::Vector3f colour;
+  for (int c = 0; c < 3; ++c)
+    colour[c] = static_cast<float>(std::stoi(hex.substr(static_cast<std::size_t>(2 * c), 2), nullptr, 16)) / 255.0f;
+  return colour;
+}
 
 void add_markup_option(CLI::App& command, Options& o) {
   command.add_flag("--no-markup", o.no_markup,
@@ -179,6 +206,53 @@ void add_align_options(CLI::App& command, Options& o) {
                    "warn instead of failing when the transcript does not match the audio");
 }
 
+void add_video_options(CLI::App& command, Options& o);
+
+constexpr const char* kVideoOutputs = "video.mp4, still.png (and any animate output); repeatable";
+
+// The options animate, render and say share: speech, lips, body, avatar, video, outputs.
+void add_animation_options(CLI::App& command, Options& o, const char* outputs) {
+  add_markup_option(command, o);
+  command.add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3 (else synthesised)");
+  add_voice_options(command, o);
+  add_align_options(command, o);
+  cli::add_lip_model_options(command);
+  command.add_option("--fps", o.fps, "animation (and video) frames per second (0, 240]")
+      ->capture_default_str();
+  command.add_option("--motion-db", o.motion_db,
+                     "gesture database (orate motion-db build) for body motion");
+  command.add_option("--avatar", o.avatar,
+                     "avatar (.glb, .vrm) for .glb, .mp4 and .png outputs");
+  command.add_option("--seed", o.seed,
+                     "seed of the body and face motion: another seed, another valid motion")
+      ->capture_default_str();
+  command.add_option("--temperature", o.temperature,
+                     "body motion diversity [0, 10]: 0 always picks the best path")
+      ->capture_default_str();
+  add_video_options(command, o);
+  command.add_option("-o,--output", o.outputs, outputs)->required();
+}
+
+void add_video_options(CLI::App& command, Options& o) {
+  command.add_option("--camera", o.camera, "shot: upper (head to hips), full or face")
+      ->capture_default_str();
+  command.add_option("--width", o.width, "video width in pixels, even [16, 7680]")->capture_default_str();
+  command.add_option("--height", o.height, "video height in pixels, even [16, 4320]")
+      ->capture_default_str();
+  command.add_option("--aa", o.antialias,
+                     "antialiasing: fxaa, msaa (4x: smoother, about 2.5x slower) or off")
+      ->capture_default_str();
+  command.add_option("--background", o.background, "background colour, #rrggbb")->capture_default_str();
+  command.add_option("--background-image", o.background_image,
+                     "background image (PNG or JPEG), scaled to cover the frame");
+  command.add_flag("--no-floor", o.no_floor, "no floor and contact shadow");
+  command.add_option("--crf", o.crf, "H.264 quality [0, 51], lower is better")->capture_default_str();
+  command.add_option("--preset", o.preset, "x264 preset, ultrafast ... veryslow")->capture_default_str();
+  command.add_option("--frames", o.frames_dir, "also write every frame as PNG into this folder");
+  command.add_option("--still-at", o.still_at,
+                     "time of the .png output's frame, seconds (default: a third of the way in)");
+}
+
 pipeline::AnalyzeRequest make_request(const Options& o, bool with_audio) {
   pipeline::AnalyzeRequest request;
   auto [text, name] = read_text(o.text);
@@ -200,6 +274,109 @@ pipeline::AnalyzeRequest make_request(const Options& o, bool with_audio) {
   return request;
 }
 
+// animate, render and say: one performance, every output asked for.
+void run_animation(const Options& o, const std::string& command, bool quiet) {
+  check_outputs(o.outputs, {".csv", ".bvh", ".glb", ".json", ".wav", ".mp4", ".png"}, command);
+  if (!o.text.given && o.audio.empty()) fail("{}: give --text, --text-file or --audio", command);
+  bool needs_avatar = false, video = false;
+  for (const auto& output : o.outputs) {
+    const auto ext = extension_of(output);
+    if (ext == ".bvh" && o.motion_db.empty())
+      fail("{}: body motion needs a gesture database: --motion-db DB (orate motion-db build)",
+           output);
+    if ((ext == ".glb" || ext == ".mp4" || ext == ".png") && o.avatar.empty())
+      fail("{}: {} needs an avatar: --avatar FILE.glb", output,
+           ext == ".glb" ? "an animated GLB" : "rendering");
+    needs_avatar |= ext == ".glb" || ext == ".mp4" || ext == ".png";
+    video |= ext == ".mp4" || ext == ".png";
+  }
+  // Everything a video needs is checked before the speech is made.
+  pipeline::VideoRequest video_request;
+  if (video) {
+    const auto shot = render::shot_named(o.camera);
+    if (!shot) fail("{}: unknown camera '{}' (cameras: upper, full, face)", command, o.camera);
+    if (*shot != render::Shot::face && o.motion_db.empty())
+      fail("{}: the {} shot shows the body, which needs a gesture database: --motion-db DB "
+           "(orate motion-db build), or --camera face", command, o.camera);
+    auto& r = video_request.render;
+    r.width = o.width;
+    r.height = o.height;
+    const auto antialias = render::antialias_named(o.antialias);
+    if (!antialias) fail("{}: unknown antialiasing '{}' (fxaa, msaa, off)", command, o.antialias);
+    r.antialias = *antialias;
+    r.shot = *shot;
+    r.background = parse_colour(o.background);
+    r.floor = !o.no_floor;
+    if (!o.background_image.empty()) r.background_image = render::load_image(o.background_image);
+    render::check(r);
+    video_request.crf = o.crf;
+    video_request.preset = o.preset;
+    video_request.frames_dir = o.frames_dir;
+    if (!o.frames_dir.empty()) {
+      // Made when rendering starts; an impossible folder fails here, before anything is written.
+      const fs::path dir(o.frames_dir);
+      std::error_code error;
+      const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+      if (fs::exists(dir, error) ? !fs::is_directory(dir, error) : !fs::is_directory(parent, error))
+        fail("--frames {}: {}", o.frames_dir,
+             fs::exists(dir, error) ? "a file of that name exists" : "its folder does not exist");
+    }
+    if (o.still_at && !(*o.still_at >= 0.0 && std::isfinite(*o.still_at)))
+      fail("--still-at {}: give a time in seconds, 0 or more", *o.still_at);
+    video::VideoOptions checked;
+    checked.width = r.width;
+    checked.height = r.height;
+    checked.fps = o.fps;
+    checked.crf = o.crf;
+    checked.preset = o.preset;
+    for (const auto& output : o.outputs)
+      if (extension_of(output) == ".mp4") video::check_options(output, checked);
+  }
+  std::optional<avatar::Avatar> avatar_model;
+  if (needs_avatar) {
+    avatar_model = avatar::load_avatar(o.avatar);
+    if (video) {
+      avatar::require_skinned(*avatar_model);
+      avatar::require_humanoid(*avatar_model);
+    }
+  }
+  pipeline::AnimateRequest request;
+  request.analyze = make_request(o, true);
+  request.face.seed = o.seed;
+  cli::apply_lip_model_options(request);
+  std::optional<body::MotionDatabase> db;
+  if (!o.motion_db.empty()) {
+    db = body::load_motion_database(o.motion_db);
+    request.motion_database = &*db;
+    request.body.retrieval.seed = o.seed;
+    request.body.retrieval.temperature = o.temperature;
+  }
+  const auto performance = pipeline::animate(request);
+  // The avatar's animation first: what cannot go onto the avatar fails before any output.
+  std::optional<avatar::AvatarAnimation> on_avatar;
+  if (avatar_model) on_avatar = pipeline::avatar_animation(performance, *avatar_model);
+  pipeline::JsonOptions json;
+  json.spectral_features = o.spectral;
+  write_performance(o.outputs, performance, json);
+  for (const auto& output : o.outputs) {
+    const auto ext = extension_of(output);
+    if (ext == ".glb") avatar::write_animated_glb(*avatar_model, *on_avatar, output);
+    if (ext == ".png") {
+      const double duration = performance.analysis.speech.audio.duration();
+      pipeline::render_still(*avatar_model, *on_avatar, video_request.render,
+                             o.still_at.value_or(duration / 3.0), output);
+    }
+  }
+  for (const auto& output : o.outputs) {
+    if (extension_of(output) != ".mp4") continue;
+    Progress progress(fs::path(output).filename().string(), on_avatar->frames, "frames",
+                      quiet ? Progress::Mode::off : Progress::Mode::automatic);
+    video_request.progress = [&progress](long done, long) { progress.update(done); };
+    pipeline::render_video(performance, *avatar_model, *on_avatar, video_request, output);
+    progress.finish();
+  }
+}
+
 void list_and_exit(const Options& o) {
   if (o.list_languages) {
     for (const auto& language : speech::tts_languages()) std::cout << language << "\n";
@@ -214,6 +391,9 @@ void list_and_exit(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file size limit (ulimit -f) then fails the write like a full disk, which orate reports and
+  // cleans up after, instead of killing the process with a partial file left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
   log::set_level(log::Level::warn);
   CLI::App app{"orate: text and speech to full-body avatar animation"};
   app.set_version_flag("--version", std::string("orate ") + ORATE_VERSION);
@@ -257,28 +437,20 @@ int main(int argc, char** argv) {
   auto* animate = app.add_subcommand(
       "animate", "animate text and/or speech: ARKit-52 face (Live Link CSV), performance JSON");
   add_text_options(*animate, o.text, false);
-  add_markup_option(*animate, o);
-  animate->add_option("--audio", o.audio, "speech: WAV, FLAC, OGG or MP3 (else synthesised)");
-  add_voice_options(*animate, o);
-  add_align_options(*animate, o);
-  cli::add_lip_model_options(*animate);
-  animate->add_option("--fps", o.fps, "animation frames per second (0, 1000]")
-      ->capture_default_str();
-  animate->add_option("--motion-db", o.motion_db,
-                      "gesture database (orate motion-db build) for body motion");
-  animate->add_option("--avatar", o.avatar,
-                      "avatar (.glb, .vrm) for a .glb output: the avatar with the face and body "
-                      "animation");
-  animate->add_option("--seed", o.seed,
-                      "seed of the body and face motion: another seed, another valid motion")
-      ->capture_default_str();
-  animate->add_option("--temperature", o.temperature,
-                      "body motion diversity [0, 10]: 0 always picks the best path")
-      ->capture_default_str();
-  animate->add_option("-o,--output", o.outputs,
-                      "face.csv (Live Link Face), body.bvh, avatar.glb (with --avatar), "
-                      "performance.json, speech.wav; repeatable")
-      ->required();
+  add_animation_options(*animate, o,
+                        "face.csv (Live Link Face), body.bvh, performance.json, speech.wav, and "
+                        "with --avatar: avatar.glb, video.mp4, still.png; repeatable");
+
+  auto* render_cmd = app.add_subcommand(
+      "render", "render text and/or speech on an avatar to video (MP4 with the speech)");
+  add_text_options(*render_cmd, o.text, false);
+  add_animation_options(*render_cmd, o, kVideoOutputs);
+
+  auto* say = app.add_subcommand("say", "speak TEXT on an avatar: text to speech to video");
+  say->add_option("TEXT", o.text.text, "the words to say (inline markup: docs/markup.md)")
+      ->required()
+      ->each([&o](const std::string&) { o.text.given = true; });
+  add_animation_options(*say, o, kVideoOutputs);
 
   auto* avatar = app.add_subcommand("avatar", "inspect avatar files (glTF, GLB, VRM)");
   avatar->require_subcommand(1);
@@ -395,38 +567,9 @@ int main(int argc, char** argv) {
     } else if (avatar_info->parsed()) {
       auto loaded = avatar::load_avatar(avatar_file);
       std::cout << avatar::format_report(loaded, avatar::describe(loaded));
-    } else if (animate->parsed()) {
-      check_outputs(o.outputs, {".csv", ".bvh", ".glb", ".json", ".wav"}, "animate");
-      if (!o.text.given && o.audio.empty()) fail("animate: give --text, --text-file or --audio");
-      bool glb = false;
-      for (const auto& output : o.outputs) {
-        if (extension_of(output) == ".bvh" && o.motion_db.empty())
-          fail("{}: body motion needs a gesture database: --motion-db DB (orate motion-db build)",
-               output);
-        if (extension_of(output) == ".glb" && o.avatar.empty())
-          fail("{}: an animated GLB needs an avatar: --avatar FILE.glb", output);
-        glb |= extension_of(output) == ".glb";
-      }
-      std::optional<avatar::Avatar> avatar_model;
-      if (glb) avatar_model = avatar::load_avatar(o.avatar);
-      pipeline::AnimateRequest request;
-      request.analyze = make_request(o, true);
-      request.face.seed = o.seed;
-      cli::apply_lip_model_options(request);
-      std::optional<body::MotionDatabase> db;
-      if (!o.motion_db.empty()) {
-        db = body::load_motion_database(o.motion_db);
-        request.motion_database = &*db;
-        request.body.retrieval.seed = o.seed;
-        request.body.retrieval.temperature = o.temperature;
-      }
-      const auto performance = pipeline::animate(request);
-      // The avatar's animation first: what cannot go onto the avatar fails before any output.
-      std::optional<avatar::AvatarAnimation> on_avatar;
-      if (avatar_model) on_avatar = pipeline::avatar_animation(performance, *avatar_model);
-      write_performance(o.outputs, performance, json);
-      for (const auto& output : o.outputs)
-        if (extension_of(output) == ".glb") avatar::write_animated_glb(*avatar_model, *on_avatar, output);
+    } else if (animate->parsed() || render_cmd->parsed() || say->parsed()) {
+      run_animation(o, animate->parsed() ? "animate" : render_cmd->parsed() ? "render" : "say",
+                    quiet);
     } else if (eval_body->parsed()) {
       if (!eval_report.empty()) check_outputs({eval_report}, {".json"}, "eval body");
       pipeline::BodyEvalInput input;

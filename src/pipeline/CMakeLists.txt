@@ -1,7 +1,7 @@
 orate_library(pipeline
-  SOURCES analyze.cpp timeline_json.cpp animate.cpp body.cpp body_eval.cpp lips.cpp avatar_animation.cpp
+  SOURCES analyze.cpp timeline_json.cpp animate.cpp body.cpp body_eval.cpp lips.cpp avatar_animation.cpp render_video.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded_lip_model.cpp
-  PUBLIC_DEPS orate::speech orate::audio orate::text orate::face orate::body orate::avatar
+  PUBLIC_DEPS orate::speech orate::audio orate::text orate::face orate::body orate::avatar orate::render orate::video
               nlohmann_json::nlohmann_json)
 # The learned lip model's default weights (assets/models/lips.olip) are compiled in, so an
 # installed binary needs no asset folder (ORATE_LIP_MODEL names other weights); CMake re-runs
