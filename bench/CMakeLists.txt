@@ -83,3 +83,20 @@ add_executable(eval_face_layers eval_face_layers.cpp)
 target_link_libraries(eval_face_layers PRIVATE orate::pipeline)
 target_compile_definitions(eval_face_layers PRIVATE ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 orate_apply_warnings(eval_face_layers)
+
+# Rendering speed (each camera and size) and render + encode of 60 s of speech to MP4 on the
+# shared avatar with the ZEGGS + Bandai database; prints Markdown tables.
+#   build/bench/bench_render [--frames 150] [--seconds 60] [--msaa 4] [--keep out.mp4]
+add_executable(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE orate::pipeline orate::render)
+target_compile_definitions(bench_render PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
+  ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+orate_apply_warnings(bench_render)
+
+# Lip sync in the rendered MP4: the mouth region's darkness decoded back from the file (ffmpeg)
+# against jawOpen and the decoded speech; prints a Markdown table.
+#   build/bench/eval_video_sync [--camera face] [--width 640 --height 360] [--keep DIR]
+add_executable(eval_video_sync eval_video_sync.cpp)
+target_link_libraries(eval_video_sync PRIVATE orate::pipeline orate::render)
+target_compile_definitions(eval_video_sync PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}")
+orate_apply_warnings(eval_video_sync)
