@@ -47,6 +47,7 @@ struct TextInput {
   std::string text;
   std::string text_file;
   bool given = false;  // --text or --text-file appeared (even with an empty value)
+  std::string name = "--text";  // what errors call the text itself (orate say: TEXT)
 };
 
 void add_text_options(CLI::App& command, TextInput& input, bool required) {
@@ -63,7 +64,7 @@ void add_text_options(CLI::App& command, TextInput& input, bool required) {
 std::pair<std::string, std::string> read_text(const TextInput& input) {
   if (!input.text_file.empty())
     return {read_text_file(input.text_file, kMaxTextFileBytes), input.text_file};
-  return {input.text, "--text"};
+  return {input.text, input.name};
 }
 
 std::string extension_of(const std::string& path) {
@@ -449,7 +450,10 @@ int main(int argc, char** argv) {
   auto* say = app.add_subcommand("say", "speak TEXT on an avatar: text to speech to video");
   say->add_option("TEXT", o.text.text, "the words to say (inline markup: docs/markup.md)")
       ->required()
-      ->each([&o](const std::string&) { o.text.given = true; });
+      ->each([&o](const std::string&) {
+        o.text.given = true;
+        o.text.name = "TEXT";
+      });
   add_animation_options(*say, o, kVideoOutputs);
 
   auto* avatar = app.add_subcommand("avatar", "inspect avatar files (glTF, GLB, VRM)");
