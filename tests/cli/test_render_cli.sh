@@ -115,6 +115,7 @@ rm -f face.mp4 probe.txt
 expect_error "say upper without motion db" "--motion-db" "$orate" say "Hi." --avatar "$avatar" --camera upper -o x.mp4
 [[ ! -e x.mp4 ]] || bad "say upper without motion db: x.mp4 exists"
 expect_error "say default camera without motion db" "--motion-db" "$orate" say "Hi." --avatar "$avatar" -o x.mp4
+expect_error "say empty text" "TEXT: text is empty" "$orate" say "  " --avatar "$avatar" --camera face -o x.mp4
 
 # --- bad avatars
 python3 - "$avatar" <<'PY'
