@@ -4,6 +4,8 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <string_view>
 
 #include "orate/core/error.hpp"
 #include "orate/core/log.hpp"
@@ -25,10 +27,33 @@ std::unique_ptr<GlContext> GlContext::create() {
   std::unique_ptr<GlContext> made(new GlContext());
   made->egl_ = std::make_unique<Egl>();
   auto& egl = *made->egl_;
-  egl.display = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+  // Mesa's surfaceless platform first; where a build lacks it, the EGL device platform (a GPU,
+  // or Mesa's software device), which is headless too. ORATE_EGL_PLATFORM=device forces the
+  // second (to test it).
+  const char* forced = std::getenv("ORATE_EGL_PLATFORM");
+  const bool device_only = forced && std::string_view(forced) == "device";
   EGLint major = 0, minor = 0;
-  if (egl.display == EGL_NO_DISPLAY || !eglInitialize(egl.display, &major, &minor))
-    fail("OpenGL: no EGL surfaceless display (install Mesa's libegl-mesa0 and libgl1-mesa-dri)");
+  made->info_.platform = "surfaceless";
+  if (!device_only) {
+    egl.display = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (egl.display != EGL_NO_DISPLAY && !eglInitialize(egl.display, &major, &minor))
+      egl.display = EGL_NO_DISPLAY;
+  }
+  if (egl.display == EGL_NO_DISPLAY) made->info_.platform = "device";
+  if (egl.display == EGL_NO_DISPLAY && epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_device_enumeration")) {
+    EGLDeviceEXT devices[8];
+    EGLint count = 0;
+    if (eglQueryDevicesEXT(8, devices, &count))
+      for (EGLint d = 0; d < count && egl.display == EGL_NO_DISPLAY; ++d) {
+        egl.display = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[d], nullptr);
+        if (egl.display != EGL_NO_DISPLAY && !eglInitialize(egl.display, &major, &minor))
+          egl.display = EGL_NO_DISPLAY;
+      }
+  }
+  if (egl.display == EGL_NO_DISPLAY)
+    fail("OpenGL: no headless EGL display, surfaceless or device (install Mesa's libegl-mesa0 "
+         "and libgl1-mesa-dri)");
+
   if (!eglBindAPI(EGL_OPENGL_API)) fail("OpenGL: EGL cannot bind the desktop OpenGL API");
   const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
                                4,

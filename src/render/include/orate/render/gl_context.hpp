@@ -7,7 +7,9 @@
 //   std::vector<std::uint8_t> rgba(1280 * 720 * 4);
 //   target.read_rgba(rgba);                               // resolves MSAA; bottom row first
 //
-// No window system is needed: the context runs on EGL's surfaceless platform. A context is
+// No window system is needed: the context runs on Mesa's EGL surfaceless platform, or where that
+// is missing on the EGL device platform (EGL_EXT_device_enumeration: a GPU or Mesa's software
+// device). A context is
 // current on the thread that created it; use it from that thread only.
 #pragma once
 
@@ -21,6 +23,7 @@ namespace orate::render {
 struct ContextInfo {
   std::string renderer;  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
   std::string version;   // GL_VERSION
+  std::string platform;  // the EGL platform: "surfaceless" (Mesa's) or "device" (the fallback)
   bool slow_software = false;  // softpipe: about 15x slower than llvmpipe
 };
 
