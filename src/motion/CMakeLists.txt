@@ -1,4 +1,4 @@
 orate_library(motion
   SOURCES skeleton.cpp quaternion.cpp bvh.cpp clip.cpp analysis.cpp bone_map.cpp retarget.cpp
-          ik.cpp
+          ik.cpp default_skeleton.cpp
   PUBLIC_DEPS orate::core Eigen3::Eigen)

@@ -2,7 +2,7 @@
 orate_test(test_motion
   SOURCES test_quaternion.cpp test_skeleton.cpp test_bvh.cpp test_clip.cpp test_bone_map.cpp
           test_analysis.cpp test_retarget.cpp
-          test_ik.cpp
+          test_ik.cpp test_default_skeleton.cpp
   DEPS orate::motion
   LABELS unit)
 
