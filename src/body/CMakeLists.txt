@@ -1,5 +1,5 @@
 orate_library(body
   SOURCES annotation.cpp motion_database.cpp database_file.cpp segmentation.cpp graph.cpp build.cpp
-    retrieval.cpp synthesis.cpp evaluate.cpp
+    retrieval.cpp synthesis.cpp evaluate.cpp gesture_pose.cpp
   PUBLIC_DEPS orate::motion orate::text orate::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,0 +1,89 @@
+// Posing a humanoid for an authored gesture: a wrist placed in the body-relative gesture space
+// (McNeill's centre / periphery, low / high, close / far), the palm turned to face a named
+// direction, and the fingers in a named hand shape. The gesture realiser (docs/gestures.md)
+// interpolates such key poses over a gesture's phases.
+//
+//   using namespace orate::body;
+//   GestureSpace space(skeleton, bones);           // from the skeleton's rest pose
+//   HandPose right{.wrist = {Height::chest, Lateral::centre, Depth::near},
+//                  .palm = Palm::up, .shape = HandShape::open};
+//   motion::Pose pose = skeleton.rest_pose();
+//   pose_arm(space, Side::right, right, pose);     // IK for the arm, then hand and fingers
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+#include "orate/motion/bone_map.hpp"
+#include "orate/motion/skeleton.hpp"
+
+namespace orate::body {
+
+enum class Side { left, right };
+
+// Wrist heights, from the hips to above the head.
+enum class Height { low, belly, chest, shoulder, face, high };
+// Sideways, on the hand's own side: across the midline, at it, halfway to the shoulder, in line
+// with the shoulder, out beyond it.
+enum class Lateral { across, centre, near, side, periphery };
+// In front of the chest: close to it, a comfortable middle, arm nearly extended.
+enum class Depth { close, near, far };
+
+// Where the palm faces (the listener is in front, +Z).
+enum class Palm { down, up, forward, inward, body, outward };
+
+// Finger configurations of the gesture lexicons.
+enum class HandShape { relaxed, open, spread, fist, point, two, three, four, thumbs_up, chop };
+
+std::optional<Height> height_named(std::string_view name);
+std::optional<Lateral> lateral_named(std::string_view name);
+std::optional<Depth> depth_named(std::string_view name);
+std::optional<Palm> palm_named(std::string_view name);
+std::optional<HandShape> hand_shape_named(std::string_view name);
+
+struct WristTarget {
+  Height height = Height::belly;
+  Lateral lateral = Lateral::near;
+  Depth depth = Depth::near;
+};
+
+struct HandPose {
+  WristTarget wrist;
+  Palm palm = Palm::inward;
+  HandShape shape = HandShape::relaxed;
+};
+
+// The gesture space of one skeleton, measured at its rest pose (which must be a T-pose or an
+// A-pose standing up +Y and facing +Z, as motion::default_skeleton and the avatars are).
+class GestureSpace {
+ public:
+  // Throws orate::Error when the bone map lacks the spine, arm or hand bones.
+  GestureSpace(const motion::Skeleton& skeleton, const motion::BoneMap& bones);
+
+  // The world position (rest-pose body frame) of a wrist target for one side.
+  motion::Vec3 wrist_position(Side side, const WristTarget& target) const;
+  double arm_length() const { return arm_length_; }
+  const motion::Skeleton& skeleton() const { return skeleton_; }
+  const motion::BoneMap& bones() const { return bones_; }
+
+ private:
+  const motion::Skeleton& skeleton_;
+  const motion::BoneMap& bones_;
+  double arm_length_ = 0.0;
+  double shoulder_x_ = 0.0;      // the shoulder joint's distance from the midline
+  double chest_front_z_ = 0.0;   // z of the chest joint
+  double heights_[6] = {};       // per Height
+};
+
+// Poses one arm in `pose` (the spine as it is there): the shoulder and elbow by two-bone IK so
+// the wrist reaches the target (the elbow hanging down and out, as a relaxed arm does), then the
+// hand turned so its palm faces `hand.palm`, then the fingers in `hand.shape`. Returns the
+// wrist's world position reached.
+motion::Vec3 pose_arm(const GestureSpace& space, Side side, const HandPose& hand,
+                      motion::Pose& pose);
+
+// Only the fingers (and thumb) of one hand, as local rotations of their joints in `pose`;
+// fingers the skeleton lacks are skipped.
+void pose_fingers(const GestureSpace& space, Side side, HandShape shape, motion::Pose& pose);
+
+}  // namespace orate::body
