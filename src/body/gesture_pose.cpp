@@ -33,11 +33,7 @@ constexpr std::array<const char*, 10> kShapes = {"relaxed", "open", "spread", "f
 // A hand shape as curls in [0, 1] (0 straight, 1 fully bent towards the palm) of the index,
 // middle, ring and little fingers, the thumb's curl and how far it crosses over the palm, and
 // how far the fingers fan apart.
-struct ShapeCurls {
-  std::array<double, 4> fingers;
-  double thumb_curl, thumb_across, spread;
-};
-constexpr std::array<ShapeCurls, 10> kShapeCurls = {{
+constexpr std::array<FingerCurls, 10> kShapeCurls = {{
     {{0.25, 0.3, 0.35, 0.4}, 0.2, 0.1, 0.2},  // relaxed
     {{0.05, 0.05, 0.05, 0.05}, 0.05, 0.0, 0.3},  // open
     {{0.0, 0.0, 0.0, 0.0}, 0.0, 0.0, 1.0},  // spread
@@ -135,8 +131,11 @@ std::optional<Palm> palm_named(std::string_view name) { return named<Palm>(name,
 std::optional<HandShape> hand_shape_named(std::string_view name) { return named<HandShape>(name, kShapes); }
 
 GestureSpace::GestureSpace(const motion::Skeleton& skeleton, const motion::BoneMap& bones)
-    : skeleton_(skeleton), bones_(bones) {
-  const auto rest = motion::forward_kinematics(skeleton, skeleton.rest_pose());
+    : skeleton_(skeleton),
+      bones_(bones),
+      rest_(skeleton.rest_pose()),
+      rest_world_(motion::forward_kinematics(skeleton, rest_)) {
+  const auto& rest = rest_world_;
   auto at = [&](Bone bone) { return rest[u(bones.require(bone))].position; };
   const Vec3 hips = at(Bone::hips), head = at(Bone::head);
   const Vec3 chest = bones.find(Bone::upper_chest) ? at(Bone::upper_chest) : at(Bone::chest);
@@ -164,46 +163,67 @@ Vec3 GestureSpace::wrist_position(Side side, const WristTarget& target) const {
           chest_front_z_ + kDepth[static_cast<std::size_t>(target.depth)] * arm_length_};
 }
 
-Vec3 pose_arm(const GestureSpace& space, Side side, const HandPose& hand, motion::Pose& pose) {
+FingerCurls curls_of(HandShape shape) { return kShapeCurls[static_cast<std::size_t>(shape)]; }
+
+HandState hand_state(const GestureSpace& space, Side side, const HandPose& hand) {
+  const HandFrame from = rest_hand_frame(space, side, space.rest_world());
+  auto [palm, fingers] = palm_and_fingers(hand.palm, side);
+  fingers = (fingers - fingers.dot(palm) * palm).normalized();
+  // The rotation taking the hand's rest frame onto the wanted one, in world space.
+  Eigen::Matrix3d a, t;
+  a << from.fingers, from.palm, from.fingers.cross(from.palm);
+  t << fingers, palm, fingers.cross(palm);
+  return {space.wrist_position(side, hand.wrist), Quat(t * a.transpose()).normalized(),
+          curls_of(hand.shape)};
+}
+
+HandState blend(const HandState& a, const HandState& b, double s) {
+  HandState out;
+  out.wrist = a.wrist + s * (b.wrist - a.wrist);
+  out.turn = a.turn.slerp(s, b.turn).normalized();
+  for (std::size_t f = 0; f < 4; ++f)
+    out.curls.fingers[f] = a.curls.fingers[f] + s * (b.curls.fingers[f] - a.curls.fingers[f]);
+  out.curls.thumb_curl = a.curls.thumb_curl + s * (b.curls.thumb_curl - a.curls.thumb_curl);
+  out.curls.thumb_across = a.curls.thumb_across + s * (b.curls.thumb_across - a.curls.thumb_across);
+  out.curls.spread = a.curls.spread + s * (b.curls.spread - a.curls.spread);
+  return out;
+}
+
+Vec3 apply_hand(const GestureSpace& space, Side side, const HandState& hand, motion::Pose& pose) {
   const motion::Skeleton& skeleton = space.skeleton();
   const motion::BoneMap& bones = space.bones();
   const SideBones b = side_bones(side);
   const motion::TwoBoneChain chain{bones.require(b.upper), bones.require(b.lower),
                                    bones.require(b.hand)};
   // From the arm's rest, so the elbow's swivel comes from the hint, not from the last pose.
-  const motion::Pose rest = skeleton.rest_pose();
-  for (int j : {chain.upper, chain.lower, chain.end}) pose.rotations[u(j)] = rest.rotations[u(j)];
+  for (int j : {chain.upper, chain.lower, chain.end})
+    pose.rotations[u(j)] = space.rest().rotations[u(j)];
   std::vector<motion::Transform> world = motion::forward_kinematics(skeleton, pose);
   // A relaxed elbow hangs down, a little out and back.
   const Vec3 pole(sign(side) * 0.45, -1.0, -0.35);
-  const Vec3 reached = motion::solve_two_bone_ik(skeleton, world, chain,
-                                                 space.wrist_position(side, hand.wrist), pole, pose);
-
-  // The hand: the rotation taking its rest frame onto the wanted one, in world space.
-  const auto rest_world = motion::forward_kinematics(skeleton, rest);
-  const HandFrame from = rest_hand_frame(space, side, rest_world);
-  auto [palm, fingers] = palm_and_fingers(hand.palm, side);
-  fingers = (fingers - fingers.dot(palm) * palm).normalized();
-  Eigen::Matrix3d a, t;
-  a << from.fingers, from.palm, from.fingers.cross(from.palm);
-  t << fingers, palm, fingers.cross(palm);
-  const Quat turn(t * a.transpose());
-  const Quat hand_world = (turn * rest_world[u(chain.end)].rotation).normalized();
+  const Vec3 reached = motion::solve_two_bone_ik(skeleton, world, chain, hand.wrist, pole, pose);
+  const Quat hand_world = (hand.turn * space.rest_world()[u(chain.end)].rotation).normalized();
   world = motion::forward_kinematics(skeleton, pose);
-  const int forearm = chain.lower;
-  pose.rotations[u(chain.end)] = (world[u(forearm)].rotation.conjugate() * hand_world).normalized();
-  pose_fingers(space, side, hand.shape, pose);
+  pose.rotations[u(chain.end)] = (world[u(chain.lower)].rotation.conjugate() * hand_world).normalized();
+  pose_fingers(space, side, hand.curls, pose);
   return reached;
 }
 
+Vec3 pose_arm(const GestureSpace& space, Side side, const HandPose& hand, motion::Pose& pose) {
+  return apply_hand(space, side, hand_state(space, side, hand), pose);
+}
+
 void pose_fingers(const GestureSpace& space, Side side, HandShape shape, motion::Pose& pose) {
-  const motion::Skeleton& skeleton = space.skeleton();
+  pose_fingers(space, side, curls_of(shape), pose);
+}
+
+void pose_fingers(const GestureSpace& space, Side side, const FingerCurls& curls,
+                  motion::Pose& pose) {
   const motion::BoneMap& bones = space.bones();
   const SideBones b = side_bones(side);
-  const motion::Pose rest = skeleton.rest_pose();
-  const auto rest_world = motion::forward_kinematics(skeleton, rest);
+  const motion::Pose& rest = space.rest();
+  const auto& rest_world = space.rest_world();
   const HandFrame frame = rest_hand_frame(space, side, rest_world);
-  const ShapeCurls& curls = kShapeCurls[static_cast<std::size_t>(shape)];
   // Curling turns a finger from along the hand towards the palm; fanning towards the thumb.
   const Vec3 curl_axis = frame.fingers.cross(frame.palm);
   const Vec3 spread_axis = frame.fingers.cross(frame.thumb_side);

@@ -11,6 +11,7 @@
 //   pose_arm(space, Side::right, right, pose);     // IK for the arm, then hand and fingers
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string_view>
 
@@ -53,6 +54,21 @@ struct HandPose {
   HandShape shape = HandShape::relaxed;
 };
 
+// A hand's configuration as numbers, so key poses can be blended over time: where the wrist is,
+// how the hand is turned from its rest (a world-space rotation), and the finger curls in [0, 1]
+// (index, middle, ring, little; the thumb's curl and crossing; the fingers' fan).
+struct FingerCurls {
+  std::array<double, 4> fingers{};
+  double thumb_curl = 0.0, thumb_across = 0.0, spread = 0.0;
+};
+FingerCurls curls_of(HandShape shape);
+
+struct HandState {
+  motion::Vec3 wrist = motion::Vec3::Zero();
+  motion::Quat turn = motion::Quat::Identity();
+  FingerCurls curls;
+};
+
 // The gesture space of one skeleton, measured at its rest pose (which must be a T-pose or an
 // A-pose standing up +Y and facing +Z, as motion::default_skeleton and the avatars are).
 class GestureSpace {
@@ -65,15 +81,28 @@ class GestureSpace {
   double arm_length() const { return arm_length_; }
   const motion::Skeleton& skeleton() const { return skeleton_; }
   const motion::BoneMap& bones() const { return bones_; }
+  const motion::Pose& rest() const { return rest_; }
+  const std::vector<motion::Transform>& rest_world() const { return rest_world_; }
 
  private:
   const motion::Skeleton& skeleton_;
   const motion::BoneMap& bones_;
+  motion::Pose rest_;
+  std::vector<motion::Transform> rest_world_;
   double arm_length_ = 0.0;
   double shoulder_x_ = 0.0;      // the shoulder joint's distance from the midline
   double chest_front_z_ = 0.0;   // z of the chest joint
   double heights_[6] = {};       // per Height
 };
+
+// The state a key pose asks for, and the blend of two (s in [0, 1]: the wrist and curls
+// linearly, the turn by slerp).
+HandState hand_state(const GestureSpace& space, Side side, const HandPose& hand);
+HandState blend(const HandState& a, const HandState& b, double s);
+
+// Poses one arm in `pose` for a hand state: as pose_arm, with the wrist, turn and curls given.
+motion::Vec3 apply_hand(const GestureSpace& space, Side side, const HandState& hand,
+                        motion::Pose& pose);
 
 // Poses one arm in `pose` (the spine as it is there): the shoulder and elbow by two-bone IK so
 // the wrist reaches the target (the elbow hanging down and out, as a relaxed arm does), then the
@@ -85,5 +114,7 @@ motion::Vec3 pose_arm(const GestureSpace& space, Side side, const HandPose& hand
 // Only the fingers (and thumb) of one hand, as local rotations of their joints in `pose`;
 // fingers the skeleton lacks are skipped.
 void pose_fingers(const GestureSpace& space, Side side, HandShape shape, motion::Pose& pose);
+void pose_fingers(const GestureSpace& space, Side side, const FingerCurls& curls,
+                  motion::Pose& pose);
 
 }  // namespace orate::body

@@ -1,0 +1,179 @@
+// Realising authored gestures; see gesture_realiser.hpp and docs/gestures.md.
+#include "orate/body/gesture_realiser.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "orate/core/error.hpp"
+
+namespace orate::body {
+namespace {
+
+using motion::Bone;
+using motion::Quat;
+using motion::Vec3;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kSettleSeconds = 0.12;   // an overshooting stroke's way back to its target
+constexpr double kBreathHz = 0.25;        // 15 breaths a minute
+constexpr double kBreathDegrees = 1.2;    // chest rise, as spine bend
+
+// Minimum-jerk progress: zero velocity and acceleration at both ends.
+double min_jerk(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * t * (10.0 + t * (-15.0 + 6.0 * t));
+}
+
+struct Key {
+  double time = 0.0;
+  HandState state;
+};
+
+// One hand's keys over the gesture: rest, then one key per phase that moves it.
+std::vector<Key> hand_keys(const GestureSpace& space, Side side, const HandPose& rest,
+                           const Gesture& gesture, bool mirror, double start,
+                           const std::vector<double>& ends, double amplitude,
+                           std::mt19937_64& random, bool vary) {
+  const HandState rest_state = hand_state(space, side, rest);
+  std::vector<Key> keys{{0.0, rest_state}, {start, rest_state}};
+  std::normal_distribution<double> jitter(0.0, vary ? 0.02 : 0.0);
+  for (std::size_t p = 0; p < gesture.phases.size(); ++p) {
+    const GesturePhase& phase = gesture.phases[p];
+    // Mirrored, the gesture's left hand plays on the right and back: the gesture space is
+    // side-relative, so the same key pose mirrors by itself.
+    const std::optional<HandPose>& pose = (side == Side::right) != mirror ? phase.right : phase.left;
+    HandState state;
+    if (pose) {
+      state = hand_state(space, side, *pose);
+      state.wrist = rest_state.wrist + amplitude * (state.wrist - rest_state.wrist) +
+                    Vec3(jitter(random), jitter(random), jitter(random));
+    } else if (phase.kind == PhaseKind::retraction) {
+      state = rest_state;
+    } else {
+      continue;  // the hand keeps its last key
+    }
+    const double previous_end = p == 0 ? start : ends[p - 1];
+    // The hand waits where it is until its phase begins (a hold before a retraction holds).
+    if (keys.back().time < previous_end) keys.push_back({previous_end, keys.back().state});
+    if (phase.kind == PhaseKind::stroke && phase.overshoot > 0.0 && pose) {
+      HandState past = state;
+      past.wrist = state.wrist + phase.overshoot * (state.wrist - keys.back().state.wrist);
+      keys.push_back({ends[p], past});
+      const double next_end = p + 1 < ends.size() ? ends[p + 1] : ends[p] + kSettleSeconds;
+      keys.push_back({std::min(ends[p] + kSettleSeconds, next_end), state});
+    } else {
+      keys.push_back({std::max(ends[p], previous_end), state});
+    }
+  }
+  return keys;
+}
+
+HandState state_at(const std::vector<Key>& keys, double t) {
+  if (t <= keys.front().time) return keys.front().state;
+  for (std::size_t k = 1; k < keys.size(); ++k)
+    if (t < keys[k].time) {
+      const double span = keys[k].time - keys[k - 1].time;
+      return blend(keys[k - 1].state, keys[k].state,
+                   span > 0.0 ? min_jerk((t - keys[k - 1].time) / span) : 1.0);
+    }
+  return keys.back().state;
+}
+
+// The head's movement at time t: pitch (nod, down positive), yaw (shake) and roll (tilt) in
+// degrees, each with an envelope that starts and ends at zero.
+Vec3 head_at(const Gesture& gesture, const std::vector<double>& starts,
+             const std::vector<double>& ends, double t) {
+  Vec3 angles = Vec3::Zero();
+  for (std::size_t p = 0; p < gesture.phases.size(); ++p) {
+    const GesturePhase& phase = gesture.phases[p];
+    if (phase.head == HeadMove::none || t < starts[p] || t > ends[p]) continue;
+    const double s = (t - starts[p]) / (ends[p] - starts[p]);
+    const double envelope = std::sin(kPi * s);
+    switch (phase.head) {
+      case HeadMove::nod: angles.x() += phase.head_degrees * 0.5 * (1.0 - std::cos(4.0 * kPi * s)); break;
+      case HeadMove::shake: angles.y() += phase.head_degrees * std::sin(4.0 * kPi * s) * envelope; break;
+      case HeadMove::tilt: angles.z() += phase.head_degrees * envelope; break;
+      case HeadMove::none: break;
+    }
+  }
+  return angles;
+}
+
+// A turn about a world axis as a joint's local change from rest (see gesture_pose.cpp).
+Quat local_turn(const Quat& rest_world, const Vec3& axis, double degrees) {
+  return rest_world.conjugate() * Quat(Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized())) *
+         rest_world;
+}
+
+}  // namespace
+
+RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library,
+                        const Gesture& gesture, const RealiseOptions& options) {
+  if (!(options.fps > 0.0 && options.fps <= 240.0)) fail("realise: fps {} is out of range", options.fps);
+  if (!(options.lead_in >= 0.0 && options.lead_in <= 5.0) || !(options.tail >= 0.0 && options.tail <= 5.0))
+    fail("realise: lead-in and tail must be in [0, 5] s");
+  std::mt19937_64 random(options.seed * 0x9E3779B97F4A7C15ull + 1);
+  std::uniform_real_distribution<double> amplitude_draw(0.85, 1.15), tempo_draw(0.9, 1.1);
+  const double amplitude = options.vary ? amplitude_draw(random) : 1.0;
+  std::vector<double> starts, ends;
+  double t = options.lead_in;
+  for (const GesturePhase& phase : gesture.phases) {
+    starts.push_back(t);
+    t += phase.seconds * (options.vary ? tempo_draw(random) : 1.0);
+    ends.push_back(t);
+  }
+  RealisedGesture out;
+  out.kind = gesture.kind;
+  out.start = options.lead_in;
+  out.end = t;
+  for (std::size_t p = 0; p < gesture.phases.size(); ++p)
+    if (gesture.phases[p].kind == PhaseKind::stroke) {
+      out.stroke = ends[p];
+      break;
+    }
+  const auto left = hand_keys(space, Side::left, library.rest_left, gesture, options.mirror,
+                              out.start, ends, amplitude, random, options.vary);
+  const auto right = hand_keys(space, Side::right, library.rest_right, gesture, options.mirror,
+                               out.start, ends, amplitude, random, options.vary);
+
+  const motion::Skeleton& skeleton = space.skeleton();
+  const motion::BoneMap& bones = space.bones();
+  const auto& rest_world = space.rest_world();
+  const auto head = bones.find(Bone::head);
+  const auto neck = bones.find(Bone::neck);
+  const auto chest = bones.find(Bone::chest);
+  const double phase_of_breath = std::uniform_real_distribution<double>(0.0, 1.0)(random);
+  out.clip.skeleton = skeleton;
+  out.clip.frame_rate = options.fps;
+  const int frames = std::max(2, static_cast<int>(std::lround((t + options.tail) * options.fps)) + 1);
+  for (int f = 0; f < frames; ++f) {
+    const double time = f / options.fps;
+    motion::Pose pose = space.rest();
+    // Breathing: the chest rises and falls a little all the time.
+    if (chest) {
+      const double bend = kBreathDegrees * std::sin(2.0 * kPi * (kBreathHz * time + phase_of_breath));
+      pose.rotations[static_cast<std::size_t>(*chest)] =
+          pose.rotations[static_cast<std::size_t>(*chest)] *
+          local_turn(rest_world[static_cast<std::size_t>(*chest)].rotation, -Vec3::UnitX(), bend);
+    }
+    // The head: pitch about the left-right axis (+X; down is a turn of +Z towards -Y), yaw about
+    // +Y, roll about +Z; the neck takes a third of it.
+    const Vec3 angles = head_at(gesture, starts, ends, time);
+    if (head && angles.squaredNorm() > 0.0)
+      for (const auto& [joint, share] : {std::pair{*head, neck ? 2.0 / 3.0 : 1.0}, std::pair{neck.value_or(-1), 1.0 / 3.0}}) {
+        if (joint < 0) continue;
+        const Quat& rw = rest_world[static_cast<std::size_t>(joint)].rotation;
+        const Quat turn = local_turn(rw, Vec3::UnitY(), share * angles.y()) *
+                          local_turn(rw, Vec3::UnitX(), share * angles.x()) *
+                          local_turn(rw, Vec3::UnitZ(), share * angles.z());
+        pose.rotations[static_cast<std::size_t>(joint)] = pose.rotations[static_cast<std::size_t>(joint)] * turn;
+      }
+    apply_hand(space, Side::left, state_at(left, time), pose);
+    apply_hand(space, Side::right, state_at(right, time), pose);
+    out.clip.frames.push_back(std::move(pose));
+  }
+  return out;
+}
+
+}  // namespace orate::body

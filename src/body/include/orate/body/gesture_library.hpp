@@ -1,0 +1,71 @@
+// The authored gesture library: gestures as readable data (docs/gestures.md), in phases
+// (preparation, stroke, hold, retraction) whose key poses place the hands in the gesture space.
+//
+//   orate::body::GestureLibrary library = orate::body::load_gesture_library("gestures.json");
+//   for (const auto& gesture : library.gestures) use(gesture.name, gesture.kind);
+//
+//   {"format": "orate-gestures", "version": 1,
+//    "rest": {"left": {"wrist": "low side close", "palm": "inward", "shape": "relaxed"},
+//             "right": {...}},
+//    "gestures": [
+//      {"name": "stop_palm", "kind": "stop",
+//       "phases": [
+//         {"phase": "preparation", "seconds": 0.35,
+//          "right": {"wrist": "chest near near", "palm": "forward", "shape": "open"}},
+//         {"phase": "stroke", "seconds": 0.2, "overshoot": 0.15,
+//          "right": {"wrist": "chest near far", "palm": "forward", "shape": "open"}},
+//         {"phase": "hold", "seconds": 0.4},
+//         {"phase": "retraction", "seconds": 0.5}]}]}
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "orate/body/gesture_pose.hpp"
+#include "orate/text/tags.hpp"
+
+namespace orate::body {
+
+inline constexpr std::string_view kGestureFormat = "orate-gestures";
+inline constexpr int kGestureVersion = 1;
+
+enum class PhaseKind { preparation, stroke, hold, retraction };
+enum class HeadMove { none, nod, shake, tilt };
+
+struct GesturePhase {
+  PhaseKind kind = PhaseKind::stroke;
+  double seconds = 0.3;  // (0, 5]
+  // The key pose each hand reaches at the phase's end; unset: the hand keeps its last one (a
+  // retraction's unset hands go back to rest).
+  std::optional<HandPose> left, right;
+  // Strokes: the wrist travels past its target by this share of the stroke's path, then settles
+  // back in 0.12 s; [0, 0.5].
+  double overshoot = 0.0;
+  // A head movement over the phase: a nod (down and up twice), a shake (left, right, twice) or a
+  // tilt towards the right shoulder and back, of this many degrees; [0, 45].
+  HeadMove head = HeadMove::none;
+  double head_degrees = 0.0;
+};
+
+struct Gesture {
+  std::string name;
+  std::optional<text::SemanticKind> kind;  // unset: a beat gesture
+  std::vector<GesturePhase> phases;        // at least one stroke
+};
+
+struct GestureLibrary {
+  std::filesystem::path source;
+  HandPose rest_left, rest_right;  // where the hands wait between gestures
+  std::vector<Gesture> gestures;
+};
+
+// Throws orate::Error naming `source` and the gesture, phase and field at fault: unknown
+// fields, kinds, phases, wrist tokens, palms or shapes, durations out of range, a gesture
+// without a stroke, a repeated gesture name.
+GestureLibrary parse_gesture_library(std::string_view json_text, std::string_view source);
+GestureLibrary load_gesture_library(const std::filesystem::path& path);
+
+}  // namespace orate::body

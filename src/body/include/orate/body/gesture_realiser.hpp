@@ -1,0 +1,42 @@
+// Authored gestures realised as motion: each hand's key poses joined by minimum-jerk moves
+// (the wrist's path, the hand's turn and the finger curls on one smooth time curve), strokes
+// overshooting and settling, head nods, shakes and tilts, breathing, and seeded variation so
+// repeats differ (docs/gestures.md).
+//
+//   const motion::Skeleton skeleton = motion::default_skeleton();
+//   const motion::BoneMap bones = motion::map_bones(skeleton);
+//   GestureSpace space(skeleton, bones);
+//   RealisedGesture take = realise(space, library, library.gestures[0], {.seed = 3});
+//   motion::write_bvh("stop_palm.bvh", take.clip);   // with take.start / end / stroke
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "orate/body/gesture_library.hpp"
+#include "orate/motion/skeleton.hpp"
+
+namespace orate::body {
+
+struct RealiseOptions {
+  std::uint64_t seed = 0;
+  bool vary = true;       // seeded amplitude (0.85-1.15), tempo (0.9-1.1) and wrist jitter (2 cm)
+  bool mirror = false;    // the other hand does what the gesture's right hand does, and back
+  double fps = 30.0;      // (0, 240]
+  double lead_in = 0.3;   // seconds at rest before the preparation [0, 5]
+  double tail = 0.3;      // seconds at rest after the last phase [0, 5]
+};
+
+struct RealisedGesture {
+  motion::Clip clip;  // on the gesture space's skeleton
+  std::optional<text::SemanticKind> kind;
+  double start = 0.0;   // the preparation's start, seconds into the clip
+  double end = 0.0;     // the last phase's end
+  double stroke = 0.0;  // the first stroke's apex (its end, the overshoot's peak)
+};
+
+// Throws orate::Error for options out of range.
+RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library,
+                        const Gesture& gesture, const RealiseOptions& options = {});
+
+}  // namespace orate::body

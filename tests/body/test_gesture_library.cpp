@@ -1,0 +1,183 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "orate/body/gesture_library.hpp"
+#include "orate/body/gesture_realiser.hpp"
+#include "orate/core/error.hpp"
+#include "orate/motion/default_skeleton.hpp"
+#include "test_data.hpp"
+
+namespace orate::body {
+namespace {
+
+using motion::Bone;
+using motion::Vec3;
+
+constexpr const char* kLibrary = R"({
+  "format": "orate-gestures", "version": 1,
+  "rest": {"left": {"wrist": "low side close", "palm": "inward", "shape": "relaxed"},
+           "right": {"wrist": "low side close", "palm": "inward", "shape": "relaxed"}},
+  "gestures": [
+    {"name": "stop_palm", "kind": "stop", "phases": [
+      {"phase": "preparation", "seconds": 0.35,
+       "right": {"wrist": "chest near near", "palm": "forward", "shape": "open"}},
+      {"phase": "stroke", "seconds": 0.2, "overshoot": 0.2,
+       "right": {"wrist": "chest near far", "palm": "forward", "shape": "open"}},
+      {"phase": "hold", "seconds": 0.4},
+      {"phase": "retraction", "seconds": 0.5}]},
+    {"name": "yes_nod", "kind": "yes", "phases": [
+      {"phase": "stroke", "seconds": 0.8, "head": {"move": "nod", "degrees": 12}}]},
+    {"name": "beat_small", "phases": [
+      {"phase": "preparation", "seconds": 0.2,
+       "left": {"wrist": "belly near near", "palm": "inward", "shape": "relaxed"}},
+      {"phase": "stroke", "seconds": 0.15,
+       "left": {"wrist": "low near near", "palm": "down", "shape": "relaxed"}},
+      {"phase": "retraction", "seconds": 0.4}]}
+  ]})";
+
+GestureLibrary library() { return parse_gesture_library(kLibrary, "test.json"); }
+
+std::string error_for(const std::string& edit_from, const std::string& edit_to) {
+  std::string text = kLibrary;
+  const auto at = text.find(edit_from);
+  EXPECT_NE(at, std::string::npos) << edit_from;
+  text.replace(at, edit_from.size(), edit_to);
+  return test::error_of([&] { parse_gesture_library(text, "test.json"); });
+}
+
+TEST(GestureLibrary, ReadsGesturesPhasesAndKeyPoses) {
+  const GestureLibrary lib = library();
+  ASSERT_EQ(lib.gestures.size(), 3u);
+  const Gesture& stop = lib.gestures[0];
+  EXPECT_EQ(stop.name, "stop_palm");
+  EXPECT_EQ(stop.kind, text::SemanticKind::stop);
+  ASSERT_EQ(stop.phases.size(), 4u);
+  EXPECT_EQ(stop.phases[1].kind, PhaseKind::stroke);
+  EXPECT_DOUBLE_EQ(stop.phases[1].overshoot, 0.2);
+  ASSERT_TRUE(stop.phases[1].right);
+  EXPECT_EQ(stop.phases[1].right->wrist.depth, Depth::far);
+  EXPECT_EQ(stop.phases[1].right->palm, Palm::forward);
+  EXPECT_FALSE(stop.phases[1].left);
+  EXPECT_EQ(lib.gestures[1].phases[0].head, HeadMove::nod);
+  EXPECT_FALSE(lib.gestures[2].kind);  // a beat
+}
+
+TEST(GestureLibrary, BadInputNamesTheGesturePhaseAndField) {
+  EXPECT_NE(error_for("\"kind\": \"stop\"", "\"kind\": \"halt\"").find("gesture 'stop_palm': unknown kind 'halt'"), std::string::npos);
+  EXPECT_NE(error_for("\"chest near far\"", "\"chest near\"").find("phase 1: right: wrist 'chest near' must be three words"), std::string::npos);
+  EXPECT_NE(error_for("\"chest near far\"", "\"chest near yonder\"").find("unknown depth 'yonder'"), std::string::npos);
+  EXPECT_NE(error_for("\"palm\": \"forward\", \"shape\": \"open\"}},\n      {\"phase\": \"stroke\"", "\"palm\": \"sideways\", \"shape\": \"open\"}},\n      {\"phase\": \"stroke\"").find("unknown palm 'sideways'"), std::string::npos);
+  EXPECT_NE(error_for("\"seconds\": 0.35", "\"seconds\": -1").find("field 'seconds' is -1"), std::string::npos);
+  EXPECT_NE(error_for("\"overshoot\": 0.2", "\"overshot\": 0.2").find("unknown field 'overshot'"), std::string::npos);
+  EXPECT_NE(error_for("{\"phase\": \"stroke\", \"seconds\": 0.8,", "{\"phase\": \"hold\", \"seconds\": 0.8,").find("gesture 'yes_nod': has no stroke phase"), std::string::npos);
+  EXPECT_NE(error_for("\"name\": \"beat_small\"", "\"name\": \"stop_palm\"").find("the name is used twice"), std::string::npos);
+  EXPECT_NE(error_for("\"move\": \"nod\"", "\"move\": \"bob\"").find("unknown move 'bob'"), std::string::npos);
+  EXPECT_NE(error_for("\"version\": 1", "\"version\": 2").find("version 2 is not supported"), std::string::npos);
+  EXPECT_NE(test::error_of([] { parse_gesture_library("{nope", "x.json"); }).find("x.json: not valid JSON"), std::string::npos);
+  EXPECT_NE(test::error_of([] { load_gesture_library("/nonexistent/g.json"); }).find("/nonexistent/g.json"), std::string::npos);
+}
+
+struct Rig {
+  motion::Skeleton skeleton = motion::default_skeleton();
+  motion::BoneMap bones = motion::map_bones(skeleton);
+  GestureSpace space{skeleton, bones};
+  Vec3 at(const motion::Clip& clip, int frame, Bone bone) const {
+    return motion::forward_kinematics(skeleton, clip.frames[static_cast<std::size_t>(frame)])
+        [static_cast<std::size_t>(bones.require(bone))].position;
+  }
+};
+
+TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
+  const Rig rig;
+  const GestureLibrary lib = library();
+  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false});
+  const double fps = take.clip.frame_rate;
+  // 0.3 lead-in + 1.45 of phases + 0.3 tail.
+  EXPECT_NEAR(take.clip.duration(), 2.05 + 1.0 / fps, 1.0 / fps);
+  EXPECT_NEAR(take.start, 0.3, 1e-9);
+  EXPECT_NEAR(take.stroke, 0.85, 1e-9);
+  EXPECT_NEAR(take.end, 1.75, 1e-9);
+  EXPECT_EQ(take.kind, text::SemanticKind::stop);
+  const Vec3 rest = rig.space.wrist_position(Side::right, lib.rest_right.wrist);
+  EXPECT_LT((rig.at(take.clip, 0, Bone::right_hand) - rest).norm(), 1e-6);
+  EXPECT_LT((rig.at(take.clip, take.clip.frame_count() - 1, Bone::right_hand) - rest).norm(), 1e-6);
+  // At the stroke the wrist is past its target (overshoot), then settles on it (within the arm's
+  // reach: "far" nearly straightens the arm).
+  const Vec3 target = rig.space.wrist_position(Side::right, {Height::chest, Lateral::near, Depth::far});
+  const int stroke_frame = static_cast<int>(std::lround(take.stroke * fps));
+  const int settled = static_cast<int>(std::lround((take.stroke + 0.2) * fps));
+  EXPECT_GT(rig.at(take.clip, stroke_frame, Bone::right_hand).z(), target.z() + 0.01);
+  EXPECT_LT((rig.at(take.clip, settled, Bone::right_hand) - target).norm(), 5e-3);
+  const int held = static_cast<int>(std::lround((take.stroke + 0.35) * fps));
+  EXPECT_LT((rig.at(take.clip, settled, Bone::right_hand) - rig.at(take.clip, held, Bone::right_hand)).norm(), 1e-9);
+  // The other hand stays at rest (apart from nothing: no breathing in the arms).
+  const Vec3 left_rest = rig.space.wrist_position(Side::left, lib.rest_left.wrist);
+  EXPECT_LT((rig.at(take.clip, stroke_frame, Bone::left_hand) - left_rest).norm(), 1e-6);
+}
+
+TEST(Realise, MovesSmoothly) {
+  const Rig rig;
+  const GestureLibrary lib = library();
+  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false, .fps = 120.0});
+  // Minimum-jerk moves: speed starts and ends at zero and changes gradually. A minimum-jerk
+  // move's steepest change is 3.1 times its peak speed over its length (here 0.2 s at 120 fps:
+  // 13% of the peak a frame); a step in velocity would show as far more.
+  std::vector<double> speed;
+  for (int f = 1; f < take.clip.frame_count(); ++f)
+    speed.push_back((rig.at(take.clip, f, Bone::right_hand) - rig.at(take.clip, f - 1, Bone::right_hand)).norm() * 120.0);
+  const double peak = *std::max_element(speed.begin(), speed.end());
+  EXPECT_GT(peak, 0.5);  // m/s: a stroke is fast
+  for (std::size_t i = 1; i < speed.size(); ++i) EXPECT_LT(std::abs(speed[i] - speed[i - 1]), 0.15 * peak) << i;
+  EXPECT_LT(speed.front(), 1e-6);
+  EXPECT_LT(speed.back(), 1e-6);
+}
+
+TEST(Realise, MirrorsSeedsAndVariesRepeats) {
+  const Rig rig;
+  const GestureLibrary lib = library();
+  const RealisedGesture right = realise(rig.space, lib, lib.gestures[0], {.vary = false});
+  const RealisedGesture left = realise(rig.space, lib, lib.gestures[0], {.vary = false, .mirror = true});
+  const int f = static_cast<int>(std::lround(right.stroke * right.clip.frame_rate));
+  const Vec3 a = rig.at(right.clip, f, Bone::right_hand), b = rig.at(left.clip, f, Bone::left_hand);
+  EXPECT_NEAR(a.x(), -b.x(), 1e-6);
+  EXPECT_NEAR(a.y(), b.y(), 1e-6);
+  EXPECT_NEAR(a.z(), b.z(), 1e-6);
+  const RealisedGesture one = realise(rig.space, lib, lib.gestures[0], {.seed = 1});
+  const RealisedGesture again = realise(rig.space, lib, lib.gestures[0], {.seed = 1});
+  const RealisedGesture other = realise(rig.space, lib, lib.gestures[0], {.seed = 2});
+  ASSERT_EQ(one.clip.frame_count(), again.clip.frame_count());
+  const int g = static_cast<int>(std::lround(one.stroke * one.clip.frame_rate));
+  EXPECT_EQ(rig.at(one.clip, g, Bone::right_hand), rig.at(again.clip, g, Bone::right_hand));
+  const int h = static_cast<int>(std::lround(other.stroke * other.clip.frame_rate));
+  EXPECT_GT((rig.at(one.clip, g, Bone::right_hand) - rig.at(other.clip, h, Bone::right_hand)).norm(), 0.005);
+}
+
+TEST(Realise, NodsTheHeadAndBreathes) {
+  const Rig rig;
+  const GestureLibrary lib = library();
+  const RealisedGesture take = realise(rig.space, lib, lib.gestures[1], {.vary = false});
+  // The face's forward axis (+Z at rest) dips during the nod and comes back.
+  auto facing = [&](int frame) {
+    const auto world = motion::forward_kinematics(rig.skeleton, take.clip.frames[static_cast<std::size_t>(frame)]);
+    return (world[static_cast<std::size_t>(rig.bones.require(Bone::head))].rotation * Vec3::UnitZ()).eval();
+  };
+  double lowest = 0.0;
+  for (int f = 0; f < take.clip.frame_count(); ++f) lowest = std::min(lowest, facing(f).y());
+  EXPECT_LT(lowest, -std::sin(10.0 * 3.14159265 / 180.0));  // about 12 degrees down
+  // Before and after, only the breathing's chest bend (1.2 degrees) tilts it.
+  EXPECT_NEAR(facing(0).y(), 0.0, 0.025);
+  EXPECT_NEAR(facing(take.clip.frame_count() - 1).y(), 0.0, 0.025);
+  // Breathing moves the chest a little even when the hands rest.
+  const auto chest = rig.bones.require(Bone::chest);
+  double turned = 0.0;
+  for (int f = 0; f < take.clip.frame_count(); ++f)
+    turned = std::max(turned, take.clip.frames[static_cast<std::size_t>(f)].rotations[static_cast<std::size_t>(chest)].angularDistance(motion::Quat::Identity()));
+  EXPECT_GT(turned, 0.005);
+  EXPECT_LT(turned, 0.05);
+  EXPECT_THROW(realise(rig.space, lib, lib.gestures[1], {.fps = 0.0}), Error);
+}
+
+}  // namespace
+}  // namespace orate::body
