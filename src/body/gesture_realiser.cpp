@@ -5,7 +5,14 @@
 #include <cmath>
 #include <random>
 
+#include <nlohmann/json.hpp>
+
+#include "orate/body/annotation.hpp"
 #include "orate/core/error.hpp"
+#include "orate/core/file.hpp"
+#include "orate/motion/bvh.hpp"
+#include "orate/motion/clip.hpp"
+#include "orate/motion/default_skeleton.hpp"
 
 namespace orate::body {
 namespace {
@@ -174,6 +181,46 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
     out.clip.frames.push_back(std::move(pose));
   }
   return out;
+}
+
+std::vector<std::filesystem::path> write_gesture_takes(const GestureLibrary& library,
+                                                       const std::filesystem::path& directory,
+                                                       const TakeOptions& options) {
+  if (options.variants < 1 || options.variants > 20)
+    fail("gesture takes: {} variants a gesture is outside [1, 20]", options.variants);
+  std::error_code error;
+  std::filesystem::create_directories(directory, error);
+  if (error || !std::filesystem::is_directory(directory))
+    fail("{}: cannot make the takes folder ({})", directory.string(),
+         error ? error.message() : "a file of that name exists");
+  const motion::Skeleton skeleton = motion::default_skeleton();
+  const motion::BoneMap bones = motion::map_bones(skeleton);
+  const GestureSpace space(skeleton, bones);
+  std::vector<std::filesystem::path> written;
+  for (std::size_t g = 0; g < library.gestures.size(); ++g)
+    for (int v = 0; v < options.variants; ++v) {
+      const Gesture& gesture = library.gestures[g];
+      RealiseOptions realise_options;
+      realise_options.seed = options.seed * 1000003u + g * 101u + static_cast<std::uint64_t>(v);
+      realise_options.mirror = v % 2 == 1;
+      realise_options.fps = options.fps;
+      const RealisedGesture take = realise(space, library, gesture, realise_options);
+      const std::string stem = fmt::format("{}_{}", gesture.name, v + 1);
+      const std::filesystem::path bvh = directory / (stem + ".bvh");
+      motion::write_bvh(bvh, motion::change_length_unit(take.clip, 100.0));
+      nlohmann::ordered_json note = {{"format", kAnnotationFormat},
+                                     {"version", kAnnotationVersion},
+                                     {"style", {"orate-gestures", gesture.kind ? "semantic" : "beat"}},
+                                     {"segments", nlohmann::json::array()}};
+      if (gesture.kind)
+        note["segments"].push_back({{"kind", text::to_string(*gesture.kind)},
+                                    {"start", take.start},
+                                    {"end", take.end},
+                                    {"stroke", take.stroke}});
+      write_text_file(directory / (stem + ".json"), note.dump(2) + "\n");
+      written.push_back(bvh);
+    }
+  return written;
 }
 
 }  // namespace orate::body

@@ -11,6 +11,7 @@
 #include "orate/avatar/info.hpp"
 #include "orate/pipeline/avatar_animation.hpp"
 #include "orate/body/build.hpp"
+#include "orate/body/gesture_realiser.hpp"
 #include "orate/body/motion_database.hpp"
 #include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
@@ -497,6 +498,23 @@ int main(int argc, char** argv) {
   auto* db_info_cmd = motion_db->add_subcommand("info", "what a motion database holds");
   db_info_cmd->add_option("DB", db_input, "a database written by orate motion-db build")->required();
 
+  // orate gestures realise LIBRARY.json -o DIR (docs/gestures.md)
+  auto* gestures = app.add_subcommand("gestures", "authored gestures (docs/gestures.md)");
+  gestures->require_subcommand(1);
+  std::string gesture_library, gesture_dir;
+  body::TakeOptions gesture_takes;
+  auto* gestures_realise = gestures->add_subcommand(
+      "realise", "realise a gesture library as BVH takes with annotations for motion-db build");
+  gestures_realise->add_option("LIBRARY", gesture_library, "gesture library (.json)")->required();
+  gestures_realise->add_option("-o,--output", gesture_dir, "folder for the takes")->required();
+  gestures_realise->add_option("--variants", gesture_takes.variants,
+                               "takes per gesture, every second mirrored [1, 20]")
+      ->capture_default_str();
+  gestures_realise->add_option("--seed", gesture_takes.seed, "seed of the variation")
+      ->capture_default_str();
+  gestures_realise->add_option("--fps", gesture_takes.fps, "frames per second (0, 240]")
+      ->capture_default_str();
+
   // orate eval body MOTION.bvh --audio SPEECH [--performance perf.json] [--other other.bvh]
   auto* eval = app.add_subcommand("eval", "measure animation quality");
   eval->require_subcommand(1);
@@ -566,6 +584,12 @@ int main(int argc, char** argv) {
                   100.0 * db.report.seconds_dropped / (kept + db.report.seconds_dropped));
       body::save_motion_database(db_output, db);
       if (!quiet) std::cout << body::describe_motion_database(db, db_output);
+    } else if (gestures_realise->parsed()) {
+      const body::GestureLibrary library = body::load_gesture_library(gesture_library);
+      const auto takes = body::write_gesture_takes(library, gesture_dir, gesture_takes);
+      if (!quiet)
+        std::cout << fmt::format("{} gestures, {} takes in {}\n", library.gestures.size(),
+                                 takes.size(), gesture_dir);
     } else if (db_info_cmd->parsed()) {
       std::cout << body::describe_motion_database(body::load_motion_database(db_input), db_input);
     } else if (avatar_info->parsed()) {

@@ -4,7 +4,10 @@
 #include <string>
 
 #include "orate/body/gesture_library.hpp"
+#include "orate/body/annotation.hpp"
+#include "orate/body/build.hpp"
 #include "orate/body/gesture_realiser.hpp"
+#include "orate/motion/bvh.hpp"
 #include "orate/core/error.hpp"
 #include "orate/motion/default_skeleton.hpp"
 #include "test_data.hpp"
@@ -177,6 +180,44 @@ TEST(Realise, NodsTheHeadAndBreathes) {
   EXPECT_GT(turned, 0.005);
   EXPECT_LT(turned, 0.05);
   EXPECT_THROW(realise(rig.space, lib, lib.gestures[1], {.fps = 0.0}), Error);
+}
+
+TEST(GestureTakes, BuildAMotionDatabaseWithTheirKinds) {
+  const GestureLibrary lib = library();
+  const auto dir = test::temp_dir("gesture_takes");
+  const auto written = write_gesture_takes(lib, dir, {.variants = 2, .seed = 5});
+  ASSERT_EQ(written.size(), 6u);
+  // Centimetre BVH on the default skeleton, with a sidecar naming the kind and stroke.
+  const motion::Clip take = motion::read_bvh(dir / "stop_palm_1.bvh");
+  EXPECT_NEAR(take.skeleton.joint(0).offset.y(), 96.0, 1e-6);
+  const auto note = read_sidecar(dir / "stop_palm_1.json");
+  ASSERT_TRUE(note);
+  ASSERT_EQ(note->segments.size(), 1u);
+  EXPECT_EQ(note->segments[0].kind, text::SemanticKind::stop);
+  ASSERT_TRUE(note->segments[0].stroke);
+  EXPECT_GT(*note->segments[0].stroke, *note->segments[0].start);
+  const auto beat = read_sidecar(dir / "beat_small_2.json");
+  ASSERT_TRUE(beat);
+  EXPECT_TRUE(beat->segments.empty());
+  // The second variant is the mirror image: the stop is done with the left hand.
+  const motion::Clip mirrored = motion::read_bvh(dir / "stop_palm_2.bvh");
+  const auto bones = motion::map_bones(mirrored.skeleton);
+  const int apex = static_cast<int>(std::lround(*read_sidecar(dir / "stop_palm_2.json")->segments[0].stroke * 30.0));
+  const auto world = motion::forward_kinematics(mirrored.skeleton, mirrored.frames[static_cast<std::size_t>(apex)]);
+  EXPECT_GT(world[static_cast<std::size_t>(bones.require(Bone::left_hand))].position.y(),
+            world[static_cast<std::size_t>(bones.require(Bone::right_hand))].position.y() + 20.0);
+
+  BuildOptions build;
+  build.graph.connect_components = true;
+  const MotionDatabase db = build_motion_database(dir, build);
+  bool stop = false, yes = false;
+  for (const MotionNode& node : db.nodes) {
+    stop |= node.kind == text::SemanticKind::stop;
+    yes |= node.kind == text::SemanticKind::yes;
+  }
+  EXPECT_TRUE(stop);
+  EXPECT_TRUE(yes);
+  EXPECT_THROW(write_gesture_takes(lib, dir, {.variants = 0}), Error);
 }
 
 }  // namespace

@@ -222,5 +222,27 @@ echo "not a database" > fake.omdb
 expect_error "motion-db info foreign" "not an orate motion database" "$orate" motion-db info fake.omdb
 rm -rf no_bvh fake.omdb
 
+# --- gestures: an authored library realised as takes, then a motion database built from them
+cat >lib.json <<'JSON'
+{"format": "orate-gestures", "version": 1, "gestures": [
+  {"name": "stop_palm", "kind": "stop", "phases": [
+    {"phase": "preparation", "seconds": 0.3, "right": {"wrist": "chest near near", "palm": "forward", "shape": "open"}},
+    {"phase": "stroke", "seconds": 0.2, "overshoot": 0.15, "right": {"wrist": "chest near far", "palm": "forward", "shape": "open"}},
+    {"phase": "hold", "seconds": 0.3}, {"phase": "retraction", "seconds": 0.4}]},
+  {"name": "no_shake", "kind": "no", "phases": [{"phase": "stroke", "seconds": 0.8, "head": {"move": "shake", "degrees": 15}}]}]}
+JSON
+expect_ok "gestures realise" "$orate" gestures realise lib.json -o takes --variants 3 --seed 2
+grep -q "^2 gestures, 6 takes in takes" out.log || bad "gestures realise summary: $(cat out.log)"
+[[ -s takes/stop_palm_3.bvh && -s takes/no_shake_1.json ]] || bad "gestures realise: takes missing"
+expect_ok "motion-db from gestures" "$orate" -q motion-db build takes --connect -o takes.omdb
+expect_ok "motion-db info gestures" "$orate" motion-db info takes.omdb
+grep -q "kinds (2 of 24):" out.log || bad "gesture database kinds: $(grep kinds out.log)"
+sed 's/"chest near far"/"chest near yonder"/' lib.json >bad_lib.json
+expect_error "gestures bad depth" "bad_lib.json: gesture 'stop_palm': phase 1: right: unknown depth 'yonder'" \
+  "$orate" gestures realise bad_lib.json -o bad_takes
+[[ ! -e bad_takes ]] || bad "gestures bad depth: bad_takes was made"
+expect_error "gestures missing library" "nope.json" "$orate" gestures realise nope.json -o t
+rm -rf lib.json bad_lib.json takes takes.omdb
+
 echo "cli: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]

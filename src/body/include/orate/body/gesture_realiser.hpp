@@ -11,6 +11,8 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <vector>
 #include <optional>
 
 #include "orate/body/gesture_library.hpp"
@@ -38,5 +40,20 @@ struct RealisedGesture {
 // Throws orate::Error for options out of range.
 RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library,
                         const Gesture& gesture, const RealiseOptions& options = {});
+
+struct TakeOptions {
+  int variants = 2;         // takes per gesture [1, 20]: seeded, every second one mirrored
+  std::uint64_t seed = 0;
+  double fps = 30.0;
+};
+
+// The library realised on motion::default_skeleton() as takes for `orate motion-db build`:
+// NAME_V.bvh (centimetres, as BVH files usually are) with a sidecar NAME_V.json annotating a
+// semantic gesture's segment and stroke (docs/motion-db.md), into `directory` (created; files of
+// the same names are replaced). Returns the BVH paths. Throws orate::Error for bad options or an
+// unwritable directory.
+std::vector<std::filesystem::path> write_gesture_takes(const GestureLibrary& library,
+                                                       const std::filesystem::path& directory,
+                                                       const TakeOptions& options = {});
 
 }  // namespace orate::body
