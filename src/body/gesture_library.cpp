@@ -77,7 +77,7 @@ HandPose hand_from(const json& object, const std::string& where) {
 
 GesturePhase phase_from(const json& object, const std::string& where) {
   if (!object.is_object()) fail("{} must be an object", where);
-  only_fields(object, {"phase", "seconds", "left", "right", "overshoot", "head"}, where);
+  only_fields(object, {"phase", "seconds", "left", "right", "overshoot", "head", "body"}, where);
   GesturePhase phase;
   const std::string kind = string_field(object, "phase", where);
   if (kind == "preparation") phase.kind = PhaseKind::preparation;
@@ -102,6 +102,14 @@ GesturePhase phase_from(const json& object, const std::string& where) {
     else if (move == "tilt") phase.head = HeadMove::tilt;
     else fail("{}: unknown move '{}' (nod, shake, tilt)", head_where, move);
     phase.head_degrees = number_field(*it, "degrees", 10.0, 0.0, 45.0, head_where);
+  }
+  if (const auto it = object.find("body"); it != object.end()) {
+    const std::string body_where = where + ": body";
+    if (!it->is_object()) fail("{} must be an object", body_where);
+    only_fields(*it, {"lean", "twist", "shrug"}, body_where);
+    phase.body = BodyPose{number_field(*it, "lean", 0.0, -30.0, 30.0, body_where),
+                          number_field(*it, "twist", 0.0, -45.0, 45.0, body_where),
+                          number_field(*it, "shrug", 0.0, 0.0, 30.0, body_where)};
   }
   return phase;
 }

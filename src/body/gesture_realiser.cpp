@@ -76,6 +76,43 @@ std::vector<Key> hand_keys(const GestureSpace& space, Side side, const HandPose&
   return keys;
 }
 
+// The torso's keys: lean, twist and shrug (degrees) at each phase end that sets them.
+struct BodyKey {
+  double time = 0.0;
+  Vec3 value = Vec3::Zero();
+};
+std::vector<BodyKey> body_keys(const Gesture& gesture, double start, const std::vector<double>& ends,
+                               double amplitude, bool mirror) {
+  std::vector<BodyKey> keys{{0.0, Vec3::Zero()}, {start, Vec3::Zero()}};
+  for (std::size_t p = 0; p < gesture.phases.size(); ++p) {
+    const GesturePhase& phase = gesture.phases[p];
+    Vec3 value;
+    if (phase.body)
+      // Mirrored, a twist turns the other way.
+      value = Vec3(amplitude * phase.body->lean, (mirror ? -1.0 : 1.0) * amplitude * phase.body->twist,
+                   amplitude * phase.body->shrug);
+    else if (phase.kind == PhaseKind::retraction)
+      value = Vec3::Zero();
+    else
+      continue;
+    const double previous_end = p == 0 ? start : ends[p - 1];
+    if (keys.back().time < previous_end) keys.push_back({previous_end, keys.back().value});
+    keys.push_back({std::max(ends[p], previous_end), value});
+  }
+  return keys;
+}
+
+Vec3 body_at(const std::vector<BodyKey>& keys, double t) {
+  if (t <= keys.front().time) return keys.front().value;
+  for (std::size_t k = 1; k < keys.size(); ++k)
+    if (t < keys[k].time) {
+      const double span = keys[k].time - keys[k - 1].time;
+      const double s = span > 0.0 ? min_jerk((t - keys[k - 1].time) / span) : 1.0;
+      return keys[k - 1].value + s * (keys[k].value - keys[k - 1].value);
+    }
+  return keys.back().value;
+}
+
 HandState state_at(const std::vector<Key>& keys, double t) {
   if (t <= keys.front().time) return keys.front().state;
   for (std::size_t k = 1; k < keys.size(); ++k)
@@ -147,9 +184,18 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
   const motion::Skeleton& skeleton = space.skeleton();
   const motion::BoneMap& bones = space.bones();
   const auto& rest_world = space.rest_world();
+  const auto torso_keys = body_keys(gesture, out.start, ends, amplitude, options.mirror);
   const auto head = bones.find(Bone::head);
   const auto neck = bones.find(Bone::neck);
   const auto chest = bones.find(Bone::chest);
+  // The spine's joints share the torso's lean and twist; the hands ride on the top one.
+  std::vector<std::pair<int, double>> spine_shares;
+  for (const auto& [bone, share] : {std::pair{Bone::spine, 0.4}, std::pair{Bone::chest, 0.35},
+                                    std::pair{Bone::upper_chest, 0.25}})
+    if (auto joint = bones.find(bone)) spine_shares.push_back({*joint, share});
+  const int carrier = bones.find(Bone::upper_chest).value_or(bones.find(Bone::chest).value_or(bones.require(Bone::spine)));
+  const auto left_shoulder = bones.find(Bone::left_shoulder);
+  const auto right_shoulder = bones.find(Bone::right_shoulder);
   const double phase_of_breath = std::uniform_real_distribution<double>(0.0, 1.0)(random);
   out.clip.skeleton = skeleton;
   out.clip.frame_rate = options.fps;
@@ -158,7 +204,7 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
     const double time = f / options.fps;
     motion::Pose pose = space.rest();
     // Breathing: the chest rises and falls a little all the time.
-    if (chest) {
+    if (chest && options.breathe) {
       const double bend = kBreathDegrees * std::sin(2.0 * kPi * (kBreathHz * time + phase_of_breath));
       pose.rotations[static_cast<std::size_t>(*chest)] =
           pose.rotations[static_cast<std::size_t>(*chest)] *
@@ -176,8 +222,32 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
                           local_turn(rw, Vec3::UnitZ(), share * angles.z());
         pose.rotations[static_cast<std::size_t>(joint)] = pose.rotations[static_cast<std::size_t>(joint)] * turn;
       }
-    apply_hand(space, Side::left, state_at(left, time), pose);
-    apply_hand(space, Side::right, state_at(right, time), pose);
+    // The torso: lean about the left-right axis (forward is +Z towards -Y: +X), twist about +Y
+    // (towards the left: +Z towards +X), shrug raising each shoulder joint about the front axis.
+    const Vec3 torso = body_at(torso_keys, time);
+    for (const auto& [joint, share] : spine_shares) {
+      const Quat& rw = rest_world[static_cast<std::size_t>(joint)].rotation;
+      pose.rotations[static_cast<std::size_t>(joint)] =
+          pose.rotations[static_cast<std::size_t>(joint)] *
+          local_turn(rw, Vec3::UnitY(), share * torso.y()) * local_turn(rw, Vec3::UnitX(), share * torso.x());
+    }
+    for (const auto& [joint, up] : {std::pair{left_shoulder, 1.0}, std::pair{right_shoulder, -1.0}}) {
+      if (!joint || torso.z() == 0.0) continue;
+      const Quat& rw = rest_world[static_cast<std::size_t>(*joint)].rotation;
+      pose.rotations[static_cast<std::size_t>(*joint)] =
+          pose.rotations[static_cast<std::size_t>(*joint)] * local_turn(rw, Vec3::UnitZ(), up * torso.z());
+    }
+    // The hands' targets are body-relative: they move with the chest (lean, twist, breath).
+    const auto world = motion::forward_kinematics(skeleton, pose);
+    const motion::Transform& now = world[static_cast<std::size_t>(carrier)];
+    const motion::Transform& then = rest_world[static_cast<std::size_t>(carrier)];
+    const Quat carried = (now.rotation * then.rotation.conjugate()).normalized();
+    for (const auto& [side, keys] : {std::pair{Side::left, &left}, std::pair{Side::right, &right}}) {
+      HandState state = state_at(*keys, time);
+      state.wrist = now.position + carried * (state.wrist - then.position);
+      state.turn = (carried * state.turn).normalized();
+      apply_hand(space, side, state, pose);
+    }
     out.clip.frames.push_back(std::move(pose));
   }
   return out;

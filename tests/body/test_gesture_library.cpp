@@ -95,7 +95,7 @@ struct Rig {
 TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
   const Rig rig;
   const GestureLibrary lib = library();
-  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false});
+  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false, .breathe = false});
   const double fps = take.clip.frame_rate;
   // 0.3 lead-in + 1.45 of phases + 0.3 tail.
   EXPECT_NEAR(take.clip.duration(), 2.05 + 1.0 / fps, 1.0 / fps);
@@ -115,7 +115,7 @@ TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
   EXPECT_LT((rig.at(take.clip, settled, Bone::right_hand) - target).norm(), 5e-3);
   const int held = static_cast<int>(std::lround((take.stroke + 0.35) * fps));
   EXPECT_LT((rig.at(take.clip, settled, Bone::right_hand) - rig.at(take.clip, held, Bone::right_hand)).norm(), 1e-9);
-  // The other hand stays at rest (apart from nothing: no breathing in the arms).
+  // The other hand stays at rest.
   const Vec3 left_rest = rig.space.wrist_position(Side::left, lib.rest_left.wrist);
   EXPECT_LT((rig.at(take.clip, stroke_frame, Bone::left_hand) - left_rest).norm(), 1e-6);
 }
@@ -123,7 +123,7 @@ TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
 TEST(Realise, MovesSmoothly) {
   const Rig rig;
   const GestureLibrary lib = library();
-  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false, .fps = 120.0});
+  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false, .breathe = false, .fps = 120.0});
   // Minimum-jerk moves: speed starts and ends at zero and changes gradually. A minimum-jerk
   // move's steepest change is 3.1 times its peak speed over its length (here 0.2 s at 120 fps:
   // 13% of the peak a frame); a step in velocity would show as far more.
@@ -180,6 +180,43 @@ TEST(Realise, NodsTheHeadAndBreathes) {
   EXPECT_GT(turned, 0.005);
   EXPECT_LT(turned, 0.05);
   EXPECT_THROW(realise(rig.space, lib, lib.gestures[1], {.fps = 0.0}), Error);
+}
+
+TEST(Realise, LeansTwistsAndShrugsWithTheHandsRidingOnTheChest) {
+  const Rig rig;
+  std::string text = kLibrary;
+  const std::string hold = "{\"phase\": \"hold\", \"seconds\": 0.4}";
+  text.replace(text.find(hold), hold.size(),
+               "{\"phase\": \"hold\", \"seconds\": 0.4, \"body\": {\"lean\": 15, \"twist\": 20, \"shrug\": 10}}");
+  const GestureLibrary lib = parse_gesture_library(text, "test.json");
+  ASSERT_TRUE(lib.gestures[0].phases[2].body);
+  const RealiseOptions still{.vary = false, .breathe = false};
+  const RealisedGesture plain = realise(rig.space, library(), library().gestures[0], still);
+  const RealisedGesture leaning = realise(rig.space, lib, lib.gestures[0], still);
+  const int held = static_cast<int>(std::lround(1.25 * 30.0));  // the hold's end
+  auto world = [&](const RealisedGesture& g) {
+    return motion::forward_kinematics(rig.skeleton, g.clip.frames[static_cast<std::size_t>(held)]);
+  };
+  const auto a = world(plain), b = world(leaning);
+  auto at = [&](const std::vector<motion::Transform>& w, Bone bone) {
+    return w[static_cast<std::size_t>(rig.bones.require(bone))];
+  };
+  // Leaning forward brings the head forward and down; twisting left turns the chest's front
+  // towards +X; the shoulders rise.
+  EXPECT_GT(at(b, Bone::head).position.z(), at(a, Bone::head).position.z() + 0.07);
+  EXPECT_GT((at(b, Bone::upper_chest).rotation * Vec3::UnitZ()).x(), 0.2);
+  EXPECT_GT(at(b, Bone::left_upper_arm).position.y() - at(b, Bone::upper_chest).position.y(),
+            at(a, Bone::left_upper_arm).position.y() - at(a, Bone::upper_chest).position.y() + 0.005);
+  // The wrist keeps its place relative to the chest.
+  const auto relative = [&](const std::vector<motion::Transform>& w) {
+    const motion::Transform chest = at(w, Bone::upper_chest);
+    return (chest.rotation.conjugate() * (at(w, Bone::right_hand).position - chest.position)).eval();
+  };
+  EXPECT_LT((relative(a) - relative(b)).norm(), 2e-3);
+  // Upright again after the retraction.
+  const auto last = motion::forward_kinematics(rig.skeleton, leaning.clip.frames.back());
+  EXPECT_NEAR(at(last, Bone::head).position.z(), at(motion::forward_kinematics(rig.skeleton, plain.clip.frames.back()), Bone::head).position.z(), 1e-9);
+  EXPECT_NE(error_for("\"overshoot\": 0.2", "\"overshoot\": 0.2, \"body\": {\"lean\": 50}").find("field 'lean' is 50"), std::string::npos);
 }
 
 TEST(GestureTakes, BuildAMotionDatabaseWithTheirKinds) {

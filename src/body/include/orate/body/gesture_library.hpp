@@ -35,6 +35,14 @@ inline constexpr int kGestureVersion = 1;
 enum class PhaseKind { preparation, stroke, hold, retraction };
 enum class HeadMove { none, nod, shake, tilt };
 
+// The torso and shoulders at a key: degrees of forward lean (negative: back), of twist towards
+// the subject's left (negative: right) and of shoulder shrug.
+struct BodyPose {
+  double lean = 0.0;   // [-30, 30]
+  double twist = 0.0;  // [-45, 45]
+  double shrug = 0.0;  // [0, 30]
+};
+
 struct GesturePhase {
   PhaseKind kind = PhaseKind::stroke;
   double seconds = 0.3;  // (0, 5]
@@ -48,6 +56,9 @@ struct GesturePhase {
   // tilt towards the right shoulder and back, of this many degrees; [0, 45].
   HeadMove head = HeadMove::none;
   double head_degrees = 0.0;
+  // The torso and shoulders reached at the phase's end; unset: kept (back to upright in a
+  // retraction). The hands' targets move with the chest.
+  std::optional<BodyPose> body;
 };
 
 struct Gesture {
