@@ -54,7 +54,7 @@ T token(std::optional<T> value, std::string_view text, const char* what, const c
 
 HandPose hand_from(const json& object, const std::string& where) {
   if (!object.is_object()) fail("{} must be an object", where);
-  only_fields(object, {"wrist", "palm", "shape"}, where);
+  only_fields(object, {"wrist", "palm", "shape", "towards"}, where);
   HandPose hand;
   const std::string wrist = string_field(object, "wrist", where);
   std::istringstream words(wrist);
@@ -72,6 +72,11 @@ HandPose hand_from(const json& object, const std::string& where) {
   const std::string shape = string_field(object, "shape", where);
   hand.shape = token(hand_shape_named(shape), shape, "hand shape",
                      "relaxed, open, spread, fist, point, two, three, four, thumbs_up, chop", where);
+  if (object.contains("towards")) {
+    const std::string towards = string_field(object, "towards", where);
+    hand.towards = token(towards_named(towards), towards, "direction",
+                         "natural, out, in, up, down, forward, back", where);
+  }
   return hand;
 }
 
@@ -149,11 +154,15 @@ GestureLibrary parse_gesture_library(std::string_view json_text, std::string_vie
     const json& item = (*gestures)[g];
     std::string here = fmt::format("{}: gesture {}", where, g);
     if (!item.is_object()) fail("{} must be an object", here);
-    only_fields(item, {"name", "kind", "phases"}, here);
+    only_fields(item, {"name", "kind", "phases", "mirror"}, here);
     Gesture gesture;
     gesture.name = string_field(item, "name", here);
     here = fmt::format("{}: gesture '{}'", where, gesture.name);
     if (!names.insert(gesture.name).second) fail("{}: the name is used twice", here);
+    if (const auto it = item.find("mirror"); it != item.end()) {
+      if (!it->is_boolean()) fail("{}: field 'mirror' must be true or false", here);
+      gesture.mirrorable = it->get<bool>();
+    }
     const std::string kind = item.value("kind", std::string("beat"));
     if (kind != "beat") {
       gesture.kind = text::semantic_kind_named(kind);

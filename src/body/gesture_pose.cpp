@@ -27,6 +27,7 @@ constexpr std::array<const char*, 6> kHeights = {"low", "belly", "chest", "shoul
 constexpr std::array<const char*, 5> kLaterals = {"across", "centre", "near", "side", "periphery"};
 constexpr std::array<const char*, 3> kDepths = {"close", "near", "far"};
 constexpr std::array<const char*, 6> kPalms = {"down", "up", "forward", "inward", "body", "outward"};
+constexpr std::array<const char*, 7> kTowards = {"natural", "out", "in", "up", "down", "forward", "back"};
 constexpr std::array<const char*, 10> kShapes = {"relaxed", "open", "spread", "fist", "point",
                                                  "two", "three", "four", "thumbs_up", "chop"};
 
@@ -129,6 +130,7 @@ std::optional<Lateral> lateral_named(std::string_view name) { return named<Later
 std::optional<Depth> depth_named(std::string_view name) { return named<Depth>(name, kDepths); }
 std::optional<Palm> palm_named(std::string_view name) { return named<Palm>(name, kPalms); }
 std::optional<HandShape> hand_shape_named(std::string_view name) { return named<HandShape>(name, kShapes); }
+std::optional<Towards> towards_named(std::string_view name) { return named<Towards>(name, kTowards); }
 
 GestureSpace::GestureSpace(const motion::Skeleton& skeleton, const motion::BoneMap& bones)
     : skeleton_(skeleton),
@@ -168,6 +170,27 @@ FingerCurls curls_of(HandShape shape) { return kShapeCurls[static_cast<std::size
 HandState hand_state(const GestureSpace& space, Side side, const HandPose& hand) {
   const HandFrame from = rest_hand_frame(space, side, space.rest_world());
   auto [palm, fingers] = palm_and_fingers(hand.palm, side);
+  if (hand.towards != Towards::natural) {
+    const double s = sign(side);
+    switch (hand.towards) {
+      case Towards::out: fingers = Vec3(s, 0.0, 0.15); break;
+      case Towards::in: fingers = Vec3(-s, 0.0, 0.15); break;
+      case Towards::up: fingers = Vec3(0.0, 1.0, 0.1); break;
+      case Towards::down: fingers = Vec3(0.0, -1.0, 0.15); break;
+      case Towards::forward: fingers = Vec3(0.0, 0.0, 1.0); break;
+      case Towards::back: fingers = Vec3(0.0, 0.3, -1.0); break;
+      case Towards::natural: break;
+    }
+    fingers.normalize();
+    // The palm as near its named way as the fingers allow; if that way is along the fingers,
+    // the palm faces down, or the listener for fingers that point up or down.
+    Vec3 across = palm - palm.dot(fingers) * fingers;
+    if (across.norm() < 0.2) {
+      const Vec3 fallback = std::abs(fingers.y()) > 0.7 ? Vec3(Vec3::UnitZ()) : Vec3(-Vec3::UnitY());
+      across = fallback - fallback.dot(fingers) * fingers;
+    }
+    palm = across.normalized();
+  }
   fingers = (fingers - fingers.dot(palm) * palm).normalized();
   // The rotation taking the hand's rest frame onto the wanted one, in world space.
   Eigen::Matrix3d a, t;

@@ -272,7 +272,7 @@ std::vector<std::filesystem::path> write_gesture_takes(const GestureLibrary& lib
       const Gesture& gesture = library.gestures[g];
       RealiseOptions realise_options;
       realise_options.seed = options.seed * 1000003u + g * 101u + static_cast<std::uint64_t>(v);
-      realise_options.mirror = v % 2 == 1;
+      realise_options.mirror = gesture.mirrorable && v % 2 == 1;
       realise_options.fps = options.fps;
       const RealisedGesture take = realise(space, library, gesture, realise_options);
       const std::string stem = fmt::format("{}_{}", gesture.name, v + 1);

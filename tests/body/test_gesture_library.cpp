@@ -255,6 +255,20 @@ TEST(GestureTakes, BuildAMotionDatabaseWithTheirKinds) {
   EXPECT_TRUE(stop);
   EXPECT_TRUE(yes);
   EXPECT_THROW(write_gesture_takes(lib, dir, {.variants = 0}), Error);
+
+  // A gesture that must not be mirrored ("left" done with the right hand would mean right).
+  std::string text = kLibrary;
+  const std::string name = "{\"name\": \"stop_palm\", ";
+  text.replace(text.find(name), name.size(), name + "\"mirror\": false, ");
+  const GestureLibrary fixed = parse_gesture_library(text, "test.json");
+  EXPECT_FALSE(fixed.gestures[0].mirrorable);
+  const auto fixed_dir = test::temp_dir("gesture_takes_fixed");
+  write_gesture_takes(fixed, fixed_dir, {.variants = 2});
+  const motion::Clip second = motion::read_bvh(fixed_dir / "stop_palm_2.bvh");
+  const int peak = static_cast<int>(std::lround(*read_sidecar(fixed_dir / "stop_palm_2.json")->segments[0].stroke * 30.0));
+  const auto at_peak = motion::forward_kinematics(second.skeleton, second.frames[static_cast<std::size_t>(peak)]);
+  EXPECT_GT(at_peak[static_cast<std::size_t>(bones.require(Bone::right_hand))].position.y(),
+            at_peak[static_cast<std::size_t>(bones.require(Bone::left_hand))].position.y() + 20.0);
 }
 
 }  // namespace

@@ -110,6 +110,30 @@ TEST(PoseArm, TurnsThePalmToFaceTheNamedWay) {
     }
 }
 
+TEST(PoseArm, PointsTheFingersWhereAsked) {
+  const Rig rig;
+  struct Case {
+    Towards towards;
+    Vec3 left;  // for the left hand; the right mirrors X
+  };
+  const Case cases[] = {{Towards::out, Vec3::UnitX()}, {Towards::in, -Vec3::UnitX()},
+                        {Towards::up, Vec3::UnitY()}, {Towards::down, -Vec3::UnitY()},
+                        {Towards::forward, Vec3::UnitZ()}, {Towards::back, -Vec3::UnitZ()}};
+  for (const Case& c : cases)
+    for (Side side : {Side::left, Side::right}) {
+      motion::Pose pose = rig.skeleton.rest_pose();
+      pose_arm(rig.space, side, {{Height::shoulder, Lateral::side, Depth::near}, Palm::down, HandShape::point, c.towards}, pose);
+      const auto w = rig.world(pose);
+      const bool left = side == Side::left;
+      const Vec3 along = (rig.at(w, left ? Bone::left_index_distal : Bone::right_index_distal) -
+                          rig.at(w, left ? Bone::left_index_proximal : Bone::right_index_proximal)).normalized();
+      const Vec3 want = left ? c.left : Vec3(-c.left.x(), c.left.y(), c.left.z());
+      EXPECT_GT(along.dot(want), 0.9) << static_cast<int>(c.towards) << " " << along.transpose();
+    }
+  EXPECT_EQ(towards_named("back"), Towards::back);
+  EXPECT_FALSE(towards_named("sideways"));
+}
+
 TEST(PoseFingers, ShapesCurlTheRightFingers) {
   const Rig rig;
   // Tip distance from the wrist, relative to the straight finger's.

@@ -65,6 +65,9 @@ struct Gesture {
   std::string name;
   std::optional<text::SemanticKind> kind;  // unset: a beat gesture
   std::vector<GesturePhase> phases;        // at least one stroke
+  // Whether the other hand may do it mirrored ("mirror": false for left and right, whose
+  // meaning a mirror would swap).
+  bool mirrorable = true;
 };
 
 struct GestureLibrary {

@@ -48,10 +48,19 @@ struct WristTarget {
   Depth depth = Depth::near;
 };
 
+// Where the fingers point, when a gesture needs it (pointing sideways, down, over the
+// shoulder); `natural` lets the palm decide (forward for most palms, up for `forward`). Out and
+// in are side-relative, like Lateral.
+enum class Towards { natural, out, in, up, down, forward, back };
+std::optional<Towards> towards_named(std::string_view name);
+
 struct HandPose {
   WristTarget wrist;
   Palm palm = Palm::inward;
   HandShape shape = HandShape::relaxed;
+  // With a direction, the fingers point there and the palm turns as near its named way as that
+  // allows.
+  Towards towards = Towards::natural;
 };
 
 // A hand's configuration as numbers, so key poses can be blended over time: where the wrist is,

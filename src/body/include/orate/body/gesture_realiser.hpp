@@ -44,6 +44,7 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
 
 struct TakeOptions {
   int variants = 2;         // takes per gesture [1, 20]: seeded, every second one mirrored
+                            // (when the gesture is mirrorable)
   std::uint64_t seed = 0;
   double fps = 30.0;
 };
