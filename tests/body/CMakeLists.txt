@@ -19,3 +19,6 @@ orate_test(test_body_evaluate
   SOURCES test_evaluate.cpp
   DEPS orate::body orate::audio
   LABELS unit integration)
+# The committed gesture library (assets/gestures/library.json).
+target_compile_definitions(test_body PRIVATE
+  ORATE_GESTURE_LIBRARY="${PROJECT_SOURCE_DIR}/assets/gestures/library.json")

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "orate/body/gesture_library.hpp"
@@ -269,6 +270,29 @@ TEST(GestureTakes, BuildAMotionDatabaseWithTheirKinds) {
   const auto at_peak = motion::forward_kinematics(second.skeleton, second.frames[static_cast<std::size_t>(peak)]);
   EXPECT_GT(at_peak[static_cast<std::size_t>(bones.require(Bone::right_hand))].position.y(),
             at_peak[static_cast<std::size_t>(bones.require(Bone::left_hand))].position.y() + 20.0);
+}
+
+TEST(BuiltInLibrary, CoversEveryKindTwiceWithBeatsAndIdle) {
+  const GestureLibrary lib = load_gesture_library(ORATE_GESTURE_LIBRARY);
+  std::map<text::SemanticKind, int> kinds;
+  int beats = 0;
+  double idle_seconds = 0.0;
+  const Rig rig;
+  for (const Gesture& gesture : lib.gestures) {
+    if (gesture.kind) ++kinds[*gesture.kind];
+    else if (gesture.name.rfind("idle_", 0) == 0)
+      idle_seconds += realise(rig.space, lib, gesture, {.vary = false}).clip.duration();
+    else ++beats;
+    // Left and right keep their meaning: never mirrored.
+    if (gesture.kind == text::SemanticKind::left || gesture.kind == text::SemanticKind::right) {
+      EXPECT_FALSE(gesture.mirrorable) << gesture.name;
+    }
+  }
+  for (int k = 0; k < static_cast<int>(text::SemanticKind::clip); ++k)
+    EXPECT_GE(kinds[static_cast<text::SemanticKind>(k)], 2) << text::to_string(static_cast<text::SemanticKind>(k));
+  EXPECT_GE(beats, 30);
+  // Two variants of each idle take: several minutes of rest motion.
+  EXPECT_GE(2.0 * idle_seconds, 150.0);
 }
 
 }  // namespace
