@@ -23,6 +23,7 @@
 #include "orate/pipeline/analyze.hpp"
 #include "orate/pipeline/animate.hpp"
 #include "orate/pipeline/body_eval.hpp"
+#include "orate/pipeline/default_motion_database.hpp"
 #include "orate/pipeline/render_video.hpp"
 #include "orate/speech/tts.hpp"
 #include "face_commands.hpp"
@@ -149,6 +150,7 @@ struct Options {
   bool list_languages = false;
   bool list_voices = false;
   std::string motion_db;
+  bool no_body = false;
   std::string avatar;
   std::uint64_t seed = 0;
   double temperature = 0.1;
@@ -222,7 +224,9 @@ void add_animation_options(CLI::App& command, Options& o, const char* outputs) {
   command.add_option("--fps", o.fps, "animation (and video) frames per second (0, 240]")
       ->capture_default_str();
   command.add_option("--motion-db", o.motion_db,
-                     "gesture database (orate motion-db build) for body motion");
+                     "gesture database (orate motion-db build) for body motion; default: the "
+                     "built-in gesture library");
+  command.add_flag("--no-body", o.no_body, "face only: no body motion (and no .bvh output)");
   command.add_option("--avatar", o.avatar,
                      "avatar (.glb, .vrm) for .glb, .mp4 and .png outputs");
   command.add_option("--seed", o.seed,
@@ -283,9 +287,7 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
   bool needs_avatar = false, video = false;
   for (const auto& output : o.outputs) {
     const auto ext = extension_of(output);
-    if (ext == ".bvh" && o.motion_db.empty())
-      fail("{}: body motion needs a gesture database: --motion-db DB (orate motion-db build)",
-           output);
+    if (ext == ".bvh" && o.no_body) fail("{}: a .bvh output is body motion, which --no-body leaves out", output);
     if ((ext == ".glb" || ext == ".mp4" || ext == ".png") && o.avatar.empty())
       fail("{}: {} needs an avatar: --avatar FILE.glb", output,
            ext == ".glb" ? "an animated GLB" : "rendering");
@@ -297,9 +299,9 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
   if (video) {
     const auto shot = render::shot_named(o.camera);
     if (!shot) fail("{}: unknown camera '{}' (cameras: upper, full, face)", command, o.camera);
-    if (*shot != render::Shot::face && o.motion_db.empty())
-      fail("{}: the {} shot shows the body, which needs a gesture database: --motion-db DB "
-           "(orate motion-db build), or --camera face", command, o.camera);
+    if (*shot != render::Shot::face && o.no_body)
+      fail("{}: the {} shot shows the body, which --no-body leaves out: --camera face", command,
+           o.camera);
     auto& r = video_request.render;
     r.width = o.width;
     r.height = o.height;
@@ -346,10 +348,11 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
   request.analyze = make_request(o, true);
   request.face.seed = o.seed;
   cli::apply_lip_model_options(request);
+  if (!o.motion_db.empty() && o.no_body) fail("{}: --motion-db and --no-body contradict each other", command);
   std::optional<body::MotionDatabase> db;
-  if (!o.motion_db.empty()) {
-    db = body::load_motion_database(o.motion_db);
-    request.motion_database = &*db;
+  if (!o.no_body) {
+    if (!o.motion_db.empty()) db = body::load_motion_database(o.motion_db);
+    request.motion_database = db ? &*db : &pipeline::default_motion_database();
     request.body.retrieval.seed = o.seed;
     request.body.retrieval.temperature = o.temperature;
   }

@@ -8,6 +8,8 @@ work="$3"
 source_dir="$4"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+# The built-in motion database is cached beside the work folder, not in the user's home.
+export ORATE_CACHE_DIR="$work-cache"
 source "$here/cli_checks.sh"
 
 # --- help and version
@@ -145,7 +147,19 @@ p = json.load(open("perf.json"))
 assert len(p["face"]["channels"]) == 52 and len(p["face"]["frames"]) == len(rows) - 1
 PY
 expect_ok "animate audio only" "$orate" animate --audio zh.wav --lang cmn -o zface.csv
-expect_error "animate bvh without database" "needs a gesture database" "$orate" animate --text hi -o body.bvh
+# Without --motion-db the body comes from the built-in gesture library.
+expect_ok "animate bvh from the built-in gestures" "$orate" animate --text "Hello, I have three ideas." -o builtin.bvh -o builtin.json
+python3 - <<'PY' || bad "built-in gesture body"
+import json
+p = json.load(open("builtin.json"))
+nodes = p["body"]["plan"]["nodes"]
+assert nodes and all(n["source"].endswith(".bvh") for n in nodes), nodes[:2]
+assert any(n.get("kind") in ("greeting", "self", "three") for n in nodes), [n.get("kind") for n in nodes]
+PY
+[[ -n "$(ls "$ORATE_CACHE_DIR")" ]] || bad "the built-in motion database was not cached"
+expect_error "animate bvh without body" "--no-body leaves out" "$orate" animate --text hi --no-body -o body.bvh
+expect_error "animate database and no body" "contradict" "$orate" animate --text hi --no-body --motion-db x.omdb -o f.csv
+rm -f builtin.bvh builtin.json
 expect_error "animate nothing" "give --text" "$orate" animate -o n.csv
 
 # motion-db (body module): build from the Bandai dataset-2 takes (their own .json labels are not
@@ -209,7 +223,8 @@ PY
   done
   python3 -c "import json; r = json.load(open('report.json')); assert r['semantic_coverage']['tags'] == 2, r" \
     || bad "eval body JSON"
-  expect_error "eval body without plan" "no \"body\" object" "$orate" eval body body.bvh --audio body.wav --performance perf.json
+  expect_ok "animate face only" "$orate" animate --text hi --no-body -o faceonly.json
+  expect_error "eval body without plan" "no \"body\" object" "$orate" eval body body.bvh --audio body.wav --performance faceonly.json
   expect_error "eval body wrong audio" "the motion lasts" "$orate" eval body body.bvh --audio hello.wav
   echo "HIERARCHY" > fake.bvh
   expect_error "eval body bad bvh" "fake.bvh" "$orate" eval body fake.bvh --audio body.wav

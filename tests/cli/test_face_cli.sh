@@ -7,6 +7,8 @@ orate="$1"
 work="$3"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+# The built-in motion database is cached beside the work folder, not in the user's home.
+export ORATE_CACHE_DIR="$work-cache"
 source "$here/cli_checks.sh"
 
 text="Bob bought a big map, maybe more pumps."

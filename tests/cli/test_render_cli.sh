@@ -10,6 +10,8 @@ work="$3"
 source_dir="$4"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+# The built-in motion database is cached beside the work folder, not in the user's home.
+export ORATE_CACHE_DIR="$work-cache"
 source "$here/cli_checks.sh"
 
 finish() {
@@ -105,16 +107,19 @@ PY
   rm -f full.png
 fi
 
-# --- say: text to video, the face shot needs no gesture database
-expect_ok "say face" "$orate" -q say "Hi." --avatar "$avatar" --camera face "${small[@]}" -o face.mp4
+# --- say: text to video; the face shot with the face only
+expect_ok "say face" "$orate" -q say "Hi." --avatar "$avatar" --camera face --no-body "${small[@]}" -o face.mp4
 [[ -s face.mp4 ]] || bad "say: face.mp4 missing"
 ffprobe -v error -show_entries stream=codec_name,width,height -of csv=p=0 face.mp4 >probe.txt 2>&1
 grep -q "^h264,320,180" probe.txt || bad "say face.mp4 video stream: $(cat probe.txt)"
 grep -q "^aac" probe.txt || bad "say face.mp4 audio stream: $(cat probe.txt)"
 rm -f face.mp4 probe.txt
-expect_error "say upper without motion db" "--motion-db" "$orate" say "Hi." --avatar "$avatar" --camera upper -o x.mp4
-[[ ! -e x.mp4 ]] || bad "say upper without motion db: x.mp4 exists"
-expect_error "say default camera without motion db" "--motion-db" "$orate" say "Hi." --avatar "$avatar" -o x.mp4
+expect_error "say upper without body" "--no-body leaves out" "$orate" say "Hi." --avatar "$avatar" --camera upper --no-body -o x.mp4
+[[ ! -e x.mp4 ]] || bad "say upper without body: x.mp4 exists"
+# Without --motion-db the built-in gestures move the body.
+expect_ok "say with the built-in gestures" "$orate" -q say "Hello, I have three ideas." --avatar "$avatar" "${small[@]}" -o builtin.mp4
+[[ -s builtin.mp4 ]] || bad "say with the built-in gestures: no video"
+rm -f builtin.mp4
 expect_error "say empty text" "TEXT: text is empty" "$orate" say "  " --avatar "$avatar" --camera face -o x.mp4
 
 # --- bad avatars

@@ -1,0 +1,30 @@
+// The built-in motion database: the built-in gesture library (assets/gestures/library.json,
+// compiled in) realised on the default skeleton and built like a mocap database
+// (docs/gestures.md). orate animate, render and say use it when no --motion-db is given.
+//
+//   const orate::body::MotionDatabase& db = orate::pipeline::default_motion_database();
+//   request.motion_database = &db;
+//
+// Made once per process: loaded from the cache (ORATE_CACHE_DIR, else $XDG_CACHE_HOME/orate,
+// else ~/.cache/orate; file gestures-HASH.omdb, the hash of the library and the format version),
+// or built (about 1.5 s on 2 cores) and saved there; a cache that cannot be written is skipped.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string_view>
+
+#include "orate/body/motion_database.hpp"
+
+namespace orate::pipeline {
+
+const body::MotionDatabase& default_motion_database();
+
+// Builds it afresh from a library's JSON text (what default_motion_database does on a cache
+// miss), via takes written to a temporary folder that is removed again.
+body::MotionDatabase build_gesture_database(std::string_view library_json, std::string_view source);
+
+// The folder orate caches built defaults in; nullopt when no home or cache folder is known.
+std::optional<std::filesystem::path> cache_directory();
+
+}  // namespace orate::pipeline
