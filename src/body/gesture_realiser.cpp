@@ -2,6 +2,7 @@
 #include "orate/body/gesture_realiser.hpp"
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <random>
 
@@ -13,6 +14,7 @@
 #include "orate/motion/bvh.hpp"
 #include "orate/motion/clip.hpp"
 #include "orate/motion/default_skeleton.hpp"
+#include "orate/motion/ik.hpp"
 
 namespace orate::body {
 namespace {
@@ -25,6 +27,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kSettleSeconds = 0.12;   // an overshooting stroke's way back to its target
 constexpr double kBreathHz = 0.25;        // 15 breaths a minute
 constexpr double kBreathDegrees = 1.2;    // chest rise, as spine bend
+// A standing speaker's weight moves from foot to foot: the hips sway sideways by this share of
+// the leg's length over a seeded 5-8 s period, a little lowered so the knees have the slack.
+constexpr double kSwayShare = 0.02;
+constexpr double kKneeSlackShare = 0.012;
 
 // Minimum-jerk progress: zero velocity and acceleration at both ends.
 double min_jerk(double t) {
@@ -197,12 +203,39 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
   const auto left_shoulder = bones.find(Bone::left_shoulder);
   const auto right_shoulder = bones.find(Bone::right_shoulder);
   const double phase_of_breath = std::uniform_real_distribution<double>(0.0, 1.0)(random);
+  const double sway_period = std::uniform_real_distribution<double>(5.0, 8.0)(random);
+  const double sway_phase = std::uniform_real_distribution<double>(0.0, 1.0)(random);
+  const int hips = bones.require(Bone::hips);
+  struct Leg {
+    motion::TwoBoneChain chain;
+    Vec3 foot;  // the foot joint's world position at rest: it stays planted
+  };
+  std::vector<Leg> legs;
+  double leg_length = 0.0;
+  for (const auto& [upper, lower, end] :
+       {std::tuple{Bone::left_upper_leg, Bone::left_lower_leg, Bone::left_foot},
+        std::tuple{Bone::right_upper_leg, Bone::right_lower_leg, Bone::right_foot}}) {
+    const auto a = bones.find(upper), b = bones.find(lower), c = bones.find(end);
+    if (!a || !b || !c) continue;
+    legs.push_back({{*a, *b, *c}, rest_world[static_cast<std::size_t>(*c)].position});
+    leg_length = std::max(leg_length, (rest_world[static_cast<std::size_t>(*a)].position -
+                                       rest_world[static_cast<std::size_t>(*c)].position).norm());
+  }
   out.clip.skeleton = skeleton;
   out.clip.frame_rate = options.fps;
   const int frames = std::max(2, static_cast<int>(std::lround((t + options.tail) * options.fps)) + 1);
   for (int f = 0; f < frames; ++f) {
     const double time = f / options.fps;
     motion::Pose pose = space.rest();
+    // The weight shifting from foot to foot, the feet kept where they stand by the legs' IK.
+    if (options.sway && legs.size() == 2) {
+      const double sway = kSwayShare * leg_length * std::sin(2.0 * kPi * (time / sway_period + sway_phase));
+      // The hips are the root: their translation is in world space.
+      pose.translations[static_cast<std::size_t>(hips)] += Vec3(sway, -kKneeSlackShare * leg_length, 0.0);
+      const auto standing = motion::forward_kinematics(skeleton, pose);
+      for (const Leg& leg : legs)
+        motion::solve_two_bone_ik(skeleton, standing, leg.chain, leg.foot, Vec3(0.0, 0.0, 1.0), pose);
+    }
     // Breathing: the chest rises and falls a little all the time.
     if (chest && options.breathe) {
       const double bend = kBreathDegrees * std::sin(2.0 * kPi * (kBreathHz * time + phase_of_breath));

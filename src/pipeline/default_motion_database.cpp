@@ -23,9 +23,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// FNV-1a: a cache key that changes with the library (and with kCacheVersion when the way the
-// database is made changes).
-constexpr int kCacheVersion = 1;
+// FNV-1a: a cache key that changes with the library; kCacheVersion changes when the way the
+// database is made does (the realiser, the build options): bump it with such a change.
+constexpr int kCacheVersion = 2;
 std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t hash = 1469598103934665603ull;
   for (unsigned char c : bytes) hash = (hash ^ c) * 1099511628211ull;

@@ -96,7 +96,7 @@ struct Rig {
 TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
   const Rig rig;
   const GestureLibrary lib = library();
-  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false, .breathe = false});
+  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false, .breathe = false, .sway = false});
   const double fps = take.clip.frame_rate;
   // 0.3 lead-in + 1.45 of phases + 0.3 tail.
   EXPECT_NEAR(take.clip.duration(), 2.05 + 1.0 / fps, 1.0 / fps);
@@ -124,7 +124,7 @@ TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
 TEST(Realise, MovesSmoothly) {
   const Rig rig;
   const GestureLibrary lib = library();
-  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false, .breathe = false, .fps = 120.0});
+  const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], {.vary = false, .breathe = false, .sway = false, .fps = 120.0});
   // Minimum-jerk moves: speed starts and ends at zero and changes gradually. A minimum-jerk
   // move's steepest change is 3.1 times its peak speed over its length (here 0.2 s at 120 fps:
   // 13% of the peak a frame); a step in velocity would show as far more.
@@ -141,8 +141,8 @@ TEST(Realise, MovesSmoothly) {
 TEST(Realise, MirrorsSeedsAndVariesRepeats) {
   const Rig rig;
   const GestureLibrary lib = library();
-  const RealisedGesture right = realise(rig.space, lib, lib.gestures[0], {.vary = false});
-  const RealisedGesture left = realise(rig.space, lib, lib.gestures[0], {.vary = false, .mirror = true});
+  const RealisedGesture right = realise(rig.space, lib, lib.gestures[0], {.vary = false, .sway = false});
+  const RealisedGesture left = realise(rig.space, lib, lib.gestures[0], {.vary = false, .mirror = true, .sway = false});
   const int f = static_cast<int>(std::lround(right.stroke * right.clip.frame_rate));
   const Vec3 a = rig.at(right.clip, f, Bone::right_hand), b = rig.at(left.clip, f, Bone::left_hand);
   EXPECT_NEAR(a.x(), -b.x(), 1e-6);
@@ -191,7 +191,7 @@ TEST(Realise, LeansTwistsAndShrugsWithTheHandsRidingOnTheChest) {
                "{\"phase\": \"hold\", \"seconds\": 0.4, \"body\": {\"lean\": 15, \"twist\": 20, \"shrug\": 10}}");
   const GestureLibrary lib = parse_gesture_library(text, "test.json");
   ASSERT_TRUE(lib.gestures[0].phases[2].body);
-  const RealiseOptions still{.vary = false, .breathe = false};
+  const RealiseOptions still{.vary = false, .breathe = false, .sway = false};
   const RealisedGesture plain = realise(rig.space, library(), library().gestures[0], still);
   const RealisedGesture leaning = realise(rig.space, lib, lib.gestures[0], still);
   const int held = static_cast<int>(std::lround(1.25 * 30.0));  // the hold's end
@@ -218,6 +218,28 @@ TEST(Realise, LeansTwistsAndShrugsWithTheHandsRidingOnTheChest) {
   const auto last = motion::forward_kinematics(rig.skeleton, leaning.clip.frames.back());
   EXPECT_NEAR(at(last, Bone::head).position.z(), at(motion::forward_kinematics(rig.skeleton, plain.clip.frames.back()), Bone::head).position.z(), 1e-9);
   EXPECT_NE(error_for("\"overshoot\": 0.2", "\"overshoot\": 0.2, \"body\": {\"lean\": 50}").find("field 'lean' is 50"), std::string::npos);
+}
+
+TEST(Realise, ShiftsTheWeightWithTheFeetPlanted) {
+  const Rig rig;
+  const GestureLibrary lib = library();
+  // The idle-like nod gesture, long enough to see the sway.
+  const RealisedGesture take = realise(rig.space, lib, lib.gestures[1], {.seed = 4, .lead_in = 3.0, .tail = 3.0});
+  const Vec3 left_foot = rig.at(take.clip, 0, Bone::left_foot), right_foot = rig.at(take.clip, 0, Bone::right_foot);
+  double low = 1e9, high = -1e9;
+  for (int f = 0; f < take.clip.frame_count(); ++f) {
+    EXPECT_LT((rig.at(take.clip, f, Bone::left_foot) - left_foot).norm(), 1e-6) << f;
+    EXPECT_LT((rig.at(take.clip, f, Bone::right_foot) - right_foot).norm(), 1e-6) << f;
+    const double x = rig.at(take.clip, f, Bone::hips).x();
+    low = std::min(low, x);
+    high = std::max(high, x);
+  }
+  // A few centimetres from side to side (2% of the 0.82 m leg either way at most).
+  EXPECT_GT(high - low, 0.01);
+  EXPECT_LT(high - low, 0.04);
+  // The feet stay on their rest spots: the sway bends the knees, it does not slide the feet.
+  const auto rest = motion::forward_kinematics(rig.skeleton, rig.skeleton.rest_pose());
+  EXPECT_LT((left_foot - rest[static_cast<std::size_t>(rig.bones.require(Bone::left_foot))].position).norm(), 1e-6);
 }
 
 TEST(GestureTakes, BuildAMotionDatabaseWithTheirKinds) {

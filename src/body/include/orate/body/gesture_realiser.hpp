@@ -1,7 +1,7 @@
 // Authored gestures realised as motion: each hand's key poses joined by minimum-jerk moves
 // (the wrist's path, the hand's turn and the finger curls on one smooth time curve), strokes
 // overshooting and settling, torso lean and twist, shoulder shrugs, head nods, shakes and tilts,
-// breathing, and seeded variation so repeats differ (docs/gestures.md).
+// breathing, weight shifts, and seeded variation so repeats differ (docs/gestures.md).
 //
 //   const motion::Skeleton skeleton = motion::default_skeleton();
 //   const motion::BoneMap bones = motion::map_bones(skeleton);
@@ -25,6 +25,7 @@ struct RealiseOptions {
   bool vary = true;       // seeded amplitude (0.85-1.15), tempo (0.9-1.1) and wrist jitter (2 cm)
   bool mirror = false;    // the other hand does what the gesture's right hand does, and back
   bool breathe = true;    // the chest's breathing (the hands ride on it by a few millimetres)
+  bool sway = true;       // the weight shifting between the feet (hips sway, feet planted)
   double fps = 30.0;      // (0, 240]
   double lead_in = 0.3;   // seconds at rest before the preparation [0, 5]
   double tail = 0.3;      // seconds at rest after the last phase [0, 5]
