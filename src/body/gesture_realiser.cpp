@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <tuple>
 #include <cmath>
+#include <array>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -30,6 +31,11 @@ constexpr double kBreathDegrees = 1.2;    // chest rise, as spine bend
 // A standing speaker's weight moves from foot to foot: the hips sway sideways by this share of
 // the leg's length over a seeded 5-8 s period, a little lowered so the knees have the slack.
 constexpr double kSwayShare = 0.02;
+// Secondary motion: the hand's turn and the fingers follow their keys through a damped spring
+// (3.5 Hz, damping ratio 0.55), so they lag a fast stroke, overshoot a little and settle, as a
+// loose wrist and fingers do. The wrist's path stays exact: it is the gesture's meaning.
+constexpr double kSpringHz = 3.5;
+constexpr double kSpringDamping = 0.55;
 constexpr double kKneeSlackShare = 0.012;
 
 // Minimum-jerk progress: zero velocity and acceleration at both ends.
@@ -118,6 +124,38 @@ Vec3 body_at(const std::vector<BodyKey>& keys, double t) {
     }
   return keys.back().value;
 }
+
+// A damped spring on the hand's turn (as a rotation vector) and finger curls, stepped once a
+// frame (semi-implicit Euler; stable well past 30 fps for 3.5 Hz).
+class HandSpring {
+ public:
+  explicit HandSpring(const HandState& start) : state_(start) {}
+  const HandState& step(const HandState& target, double dt) {
+    const double w = 2.0 * kPi * kSpringHz, k = w * w, c = 2.0 * kSpringDamping * w;
+    // The turn: error as the rotation vector from the current turn to the target's.
+    const Quat delta = (target.turn * state_.turn.conjugate()).normalized();
+    const Eigen::AngleAxisd error(delta.w() < 0.0 ? Quat(-delta.coeffs()) : delta);
+    const Vec3 e = error.angle() * error.axis();
+    spin_ += dt * (k * e - c * spin_);
+    if (spin_.norm() * dt > 1e-12)
+      state_.turn = (Quat(Eigen::AngleAxisd(spin_.norm() * dt, spin_.normalized())) * state_.turn).normalized();
+    auto spring = [&](double& x, double& v, double goal) {
+      v += dt * (k * (goal - x) - c * v);
+      x += dt * v;
+    };
+    for (std::size_t f = 0; f < 4; ++f) spring(state_.curls.fingers[f], rates_[f], target.curls.fingers[f]);
+    spring(state_.curls.thumb_curl, rates_[4], target.curls.thumb_curl);
+    spring(state_.curls.thumb_across, rates_[5], target.curls.thumb_across);
+    spring(state_.curls.spread, rates_[6], target.curls.spread);
+    state_.wrist = target.wrist;
+    return state_;
+  }
+
+ private:
+  HandState state_;
+  Vec3 spin_ = Vec3::Zero();
+  std::array<double, 7> rates_{};
+};
 
 HandState state_at(const std::vector<Key>& keys, double t) {
   if (t <= keys.front().time) return keys.front().state;
@@ -223,6 +261,7 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
   }
   out.clip.skeleton = skeleton;
   out.clip.frame_rate = options.fps;
+  HandSpring left_spring(state_at(left, 0.0)), right_spring(state_at(right, 0.0));
   const int frames = std::max(2, static_cast<int>(std::lround((t + options.tail) * options.fps)) + 1);
   for (int f = 0; f < frames; ++f) {
     const double time = f / options.fps;
@@ -275,8 +314,10 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
     const motion::Transform& now = world[static_cast<std::size_t>(carrier)];
     const motion::Transform& then = rest_world[static_cast<std::size_t>(carrier)];
     const Quat carried = (now.rotation * then.rotation.conjugate()).normalized();
-    for (const auto& [side, keys] : {std::pair{Side::left, &left}, std::pair{Side::right, &right}}) {
-      HandState state = state_at(*keys, time);
+    for (const auto& [side, keys, spring] : {std::tuple{Side::left, &left, &left_spring},
+                                             std::tuple{Side::right, &right, &right_spring}}) {
+      const HandState planned = state_at(*keys, time);
+      HandState state = options.secondary && f > 0 ? spring->step(planned, 1.0 / options.fps) : planned;
       state.wrist = now.position + carried * (state.wrist - then.position);
       state.turn = (carried * state.turn).normalized();
       apply_hand(space, side, state, pose);

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 // FNV-1a: a cache key that changes with the library; kCacheVersion changes when the way the
 // database is made does (the realiser, the build options): bump it with such a change.
-constexpr int kCacheVersion = 2;
+constexpr int kCacheVersion = 3;
 std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t hash = 1469598103934665603ull;
   for (unsigned char c : bytes) hash = (hash ^ c) * 1099511628211ull;

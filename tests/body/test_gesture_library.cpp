@@ -242,6 +242,44 @@ TEST(Realise, ShiftsTheWeightWithTheFeetPlanted) {
   EXPECT_LT((left_foot - rest[static_cast<std::size_t>(rig.bones.require(Bone::left_foot))].position).norm(), 1e-6);
 }
 
+TEST(Realise, HandsAndFingersTrailTheirKeysAndSettle) {
+  const Rig rig;
+  const GestureLibrary lib = library();
+  RealiseOptions plain{.vary = false, .breathe = false, .sway = false, .secondary = false, .fps = 120.0};
+  RealiseOptions loose = plain;
+  loose.secondary = true;
+  const RealisedGesture a = realise(rig.space, lib, lib.gestures[0], plain);
+  const RealisedGesture b = realise(rig.space, lib, lib.gestures[0], loose);
+  auto hand = [&](const RealisedGesture& g, int f) {
+    return motion::forward_kinematics(rig.skeleton, g.clip.frames[static_cast<std::size_t>(f)])
+        [static_cast<std::size_t>(rig.bones.require(Bone::right_hand))];
+  };
+  // The wrist's path is the same; the hand's turn lags during the preparation's fast rise.
+  double largest_lag = 0.0;
+  const int prep_end = static_cast<int>(std::lround(0.65 * 120.0));
+  for (int f = 0; f <= prep_end; ++f) {
+    EXPECT_LT((hand(a, f).position - hand(b, f).position).norm(), 1e-9) << f;
+    largest_lag = std::max(largest_lag, hand(a, f).rotation.angularDistance(hand(b, f).rotation));
+  }
+  EXPECT_GT(largest_lag, 2.0 * 3.14159265 / 180.0);
+  EXPECT_LT(largest_lag, 45.0 * 3.14159265 / 180.0);
+  // By the hold's end it has settled on the planned turn, and the fingers on their curls.
+  const int settled = static_cast<int>(std::lround(1.24 * 120.0));
+  EXPECT_LT(hand(a, settled).rotation.angularDistance(hand(b, settled).rotation), 1.0 * 3.14159265 / 180.0);
+  const int index = rig.bones.require(Bone::right_index_intermediate);
+  EXPECT_LT(a.clip.frames[static_cast<std::size_t>(settled)].rotations[static_cast<std::size_t>(index)]
+                .angularDistance(b.clip.frames[static_cast<std::size_t>(settled)].rotations[static_cast<std::size_t>(index)]),
+            1.0 * 3.14159265 / 180.0);
+  // And it stays smooth: the spring never turns the hand faster than the planned motion's
+  // fastest turn by more than a little (its overshoot), so there is no jump.
+  double planned = 0.0, sprung = 0.0;
+  for (int f = 1; f < b.clip.frame_count(); ++f) {
+    planned = std::max(planned, hand(a, f).rotation.angularDistance(hand(a, f - 1).rotation));
+    sprung = std::max(sprung, hand(b, f).rotation.angularDistance(hand(b, f - 1).rotation));
+  }
+  EXPECT_LT(sprung, 1.3 * planned);
+}
+
 TEST(GestureTakes, BuildAMotionDatabaseWithTheirKinds) {
   const GestureLibrary lib = library();
   const auto dir = test::temp_dir("gesture_takes");

@@ -1,7 +1,8 @@
 // Authored gestures realised as motion: each hand's key poses joined by minimum-jerk moves
 // (the wrist's path, the hand's turn and the finger curls on one smooth time curve), strokes
 // overshooting and settling, torso lean and twist, shoulder shrugs, head nods, shakes and tilts,
-// breathing, weight shifts, and seeded variation so repeats differ (docs/gestures.md).
+// breathing, weight shifts, spring-damped secondary motion of the hands and fingers, and seeded
+// variation so repeats differ (docs/gestures.md).
 //
 //   const motion::Skeleton skeleton = motion::default_skeleton();
 //   const motion::BoneMap bones = motion::map_bones(skeleton);
@@ -26,6 +27,7 @@ struct RealiseOptions {
   bool mirror = false;    // the other hand does what the gesture's right hand does, and back
   bool breathe = true;    // the chest's breathing (the hands ride on it by a few millimetres)
   bool sway = true;       // the weight shifting between the feet (hips sway, feet planted)
+  bool secondary = true;  // the hand's turn and fingers trail their keys through a damped spring
   double fps = 30.0;      // (0, 240]
   double lead_in = 0.3;   // seconds at rest before the preparation [0, 5]
   double tail = 0.3;      // seconds at rest after the last phase [0, 5]
