@@ -7,6 +7,7 @@
 // 2. Semantic coverage on sentences whose gesture kinds the ZEGGS + Bandai database has.
 //
 //   build/bench/eval_body [--data DIR] [--seeds 3] [--lambda-r 1] [--temperature 0.1]
+//   build/bench/eval_body --builtin [--seeds 6]   (coverage with the built-in gesture library)
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -30,6 +31,7 @@
 #include "orate/pipeline/analyze.hpp"
 #include "orate/pipeline/body.hpp"
 #include "orate/pipeline/body_eval.hpp"
+#include "orate/pipeline/default_motion_database.hpp"
 
 namespace fs = std::filesystem;
 using namespace orate;
@@ -233,14 +235,15 @@ const std::vector<std::string> kCrowdedSentences = {
 };
 
 void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
-                       const std::vector<std::string>& sentences, const char* name) {
+                       const std::vector<std::string>& sentences, const char* name,
+                       const char* database) {
   std::vector<bool> present(text::kSemanticKindCount, false);
   for (const auto& node : db.nodes)
     if (node.kind) present[static_cast<std::size_t>(*node.kind)] = true;
   int tags = 0, covered = 0, other_tags = 0;
-  std::printf("\nSemantic coverage, %s sentences, ZEGGS + Bandai database, %d seeds:\n\n"
+  std::printf("\nSemantic coverage, %s sentences, %s database, %d seeds:\n\n"
               "| sentence | tags with a gesture kind | covered (per seed) |\n|---|---|---|\n",
-              name, settings.seeds);
+              name, database, settings.seeds);
   for (const auto& sentence : sentences) {
     pipeline::AnalyzeRequest request;
     request.text = sentence;
@@ -276,6 +279,7 @@ void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
 
 int main(int argc, char** argv) {
   Settings settings;
+  bool builtin = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
@@ -296,25 +300,34 @@ int main(int argc, char** argv) {
     else if (arg == "--pause-ramp" && has_value) settings.synthesis.pause_ramp_seconds = std::atof(argv[++i]);
     else if (arg == "--min-pause" && has_value) settings.retrieval.min_pause_seconds = std::atof(argv[++i]);
     else if (arg == "--temperature" && has_value) settings.retrieval.temperature = std::atof(argv[++i]);
+    else if (arg == "--builtin") builtin = true;
     else {
       std::fprintf(stderr, "usage: eval_body [--data DIR] [--seeds N] [--lambda-r X] [--lambda-s X] "
                            "[--lambda-t X] [--beat-weight X] [--level-weight X] "
                            "[--stroke-shift S] [--blend S] [--calm-seconds S] "
                            "[--pause-ramp S] [--min-pause S] [--contact-speed X] "
                            "[--contact-height X] [--min-node S] [--max-node S] "
-                           "[--temperature X]\n");
+                           "[--temperature X] [--builtin]\n");
       return 2;
     }
   }
   log::set_level(log::Level::error);
   try {
+    if (builtin) {
+      // The built-in gesture library's database: semantic coverage only (its rhythm on the ZEGGS
+      // speech is measured with orate animate + eval body, docs/benchmarks.md).
+      const auto& db = pipeline::default_motion_database();
+      semantic_coverage(settings, db, kSpacedSentences, "spaced", "built-in gestures");
+      semantic_coverage(settings, db, kCrowdedSentences, "crowded", "built-in gestures");
+      return 0;
+    }
     rhythm_half_against_half(settings);
     body::BuildOptions build;
     build.annotations = settings.annotations;
     build.skeleton_source = "zeggs/067_Speech_2_x_1_0.bvh";
     const auto db = body::build_motion_database(settings.data / "mocap", build);
-    semantic_coverage(settings, db, kSpacedSentences, "spaced");
-    semantic_coverage(settings, db, kCrowdedSentences, "crowded");
+    semantic_coverage(settings, db, kSpacedSentences, "spaced", "ZEGGS + Bandai");
+    semantic_coverage(settings, db, kCrowdedSentences, "crowded", "ZEGGS + Bandai");
   } catch (const Error& e) {
     std::fprintf(stderr, "eval_body: %s\n", e.what());
     return 1;
