@@ -117,13 +117,11 @@ std::pair<Vec3, Vec3> palm_and_fingers(Palm palm, Side side) {
   return {-Vec3::UnitY(), Vec3::UnitZ()};
 }
 
-// A rotation by `angle` about the world axis `axis`, as the change of a joint's local rotation
-// from its rest (the joint's rest world rotation conjugates it into the joint's own frame).
-Quat local_turn(const Quat& rest_world, const Vec3& axis, double angle) {
-  return rest_world.conjugate() * Quat(Eigen::AngleAxisd(angle, axis.normalized())) * rest_world;
-}
-
 }  // namespace
+
+Quat joint_turn(const Quat& rest_world, const Vec3& axis, double radians) {
+  return rest_world.conjugate() * Quat(Eigen::AngleAxisd(radians, axis.normalized())) * rest_world;
+}
 
 std::optional<Height> height_named(std::string_view name) { return named<Height>(name, kHeights); }
 std::optional<Lateral> lateral_named(std::string_view name) { return named<Lateral>(name, kLaterals); }
@@ -255,9 +253,9 @@ void pose_fingers(const GestureSpace& space, Side side, const FingerCurls& curls
       const auto joint = bones.find(b.fingers[f][k]);
       if (!joint) continue;
       const Quat& rest_world_rotation = rest_world[u(*joint)].rotation;
-      Quat delta = local_turn(rest_world_rotation, curl_axis, curls.fingers[f] * kCurlDegrees[k] * kDegrees);
+      Quat delta = joint_turn(rest_world_rotation, curl_axis, curls.fingers[f] * kCurlDegrees[k] * kDegrees);
       if (k == 0)
-        delta = local_turn(rest_world_rotation, spread_axis, curls.spread * kSpreadDegrees[f] * kDegrees) * delta;
+        delta = joint_turn(rest_world_rotation, spread_axis, curls.spread * kSpreadDegrees[f] * kDegrees) * delta;
       pose.rotations[u(*joint)] = (rest.rotations[u(*joint)] * delta).normalized();
     }
   // The thumb: its base swings across the palm (about the fingers' direction), its two outer
@@ -271,14 +269,14 @@ void pose_fingers(const GestureSpace& space, Side side, const FingerCurls& curls
   const Vec3 thumb_curl_axis = thumb_direction.cross(frame.palm);
   const double across = sign(side) * curls.thumb_across * 40.0 * kDegrees;
   pose.rotations[u(*base)] =
-      (rest.rotations[u(*base)] * local_turn(rest_world[u(*base)].rotation, frame.fingers, across)).normalized();
+      (rest.rotations[u(*base)] * joint_turn(rest_world[u(*base)].rotation, frame.fingers, across)).normalized();
   const double thumb_angles[] = {50.0, 60.0};
   for (std::size_t k = 1; k < 3; ++k) {
     const auto joint = bones.find(b.thumb[k]);
     if (!joint) continue;
     pose.rotations[u(*joint)] =
         (rest.rotations[u(*joint)] *
-         local_turn(rest_world[u(*joint)].rotation, thumb_curl_axis, curls.thumb_curl * thumb_angles[k - 1] * kDegrees))
+         joint_turn(rest_world[u(*joint)].rotation, thumb_curl_axis, curls.thumb_curl * thumb_angles[k - 1] * kDegrees))
             .normalized();
   }
 }

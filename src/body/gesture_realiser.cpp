@@ -44,18 +44,41 @@ double min_jerk(double t) {
   return t * t * t * (10.0 + t * (-15.0 + 6.0 * t));
 }
 
+// A track of timed keys (a hand's state, the torso's lean/twist/shrug) joined by minimum-jerk
+// moves.
+template <typename T>
 struct Key {
   double time = 0.0;
-  HandState state;
+  T value;
 };
+HandState mix(const HandState& a, const HandState& b, double s) { return blend(a, b, s); }
+Vec3 mix(const Vec3& a, const Vec3& b, double s) { return a + s * (b - a); }
+
+template <typename T>
+T value_at(const std::vector<Key<T>>& keys, double t) {
+  if (t <= keys.front().time) return keys.front().value;
+  for (std::size_t k = 1; k < keys.size(); ++k)
+    if (t < keys[k].time) {
+      const double span = keys[k].time - keys[k - 1].time;
+      return mix(keys[k - 1].value, keys[k].value,
+                 span > 0.0 ? min_jerk((t - keys[k - 1].time) / span) : 1.0);
+    }
+  return keys.back().value;
+}
+
+// The track waits where it is until its phase begins (a hold before a retraction holds).
+template <typename T>
+void wait_until(std::vector<Key<T>>& keys, double time) {
+  if (keys.back().time < time) keys.push_back({time, keys.back().value});
+}
 
 // One hand's keys over the gesture: rest, then one key per phase that moves it.
-std::vector<Key> hand_keys(const GestureSpace& space, Side side, const HandPose& rest,
-                           const Gesture& gesture, bool mirror, double start,
-                           const std::vector<double>& ends, double amplitude,
-                           std::mt19937_64& random, bool vary) {
+std::vector<Key<HandState>> hand_keys(const GestureSpace& space, Side side, const HandPose& rest,
+                                      const Gesture& gesture, bool mirror, double start,
+                                      const std::vector<double>& ends, double amplitude,
+                                      std::mt19937_64& random, bool vary) {
   const HandState rest_state = hand_state(space, side, rest);
-  std::vector<Key> keys{{0.0, rest_state}, {start, rest_state}};
+  std::vector<Key<HandState>> keys{{0.0, rest_state}, {start, rest_state}};
   std::normal_distribution<double> jitter(0.0, vary ? 0.02 : 0.0);
   for (std::size_t p = 0; p < gesture.phases.size(); ++p) {
     const GesturePhase& phase = gesture.phases[p];
@@ -73,11 +96,10 @@ std::vector<Key> hand_keys(const GestureSpace& space, Side side, const HandPose&
       continue;  // the hand keeps its last key
     }
     const double previous_end = p == 0 ? start : ends[p - 1];
-    // The hand waits where it is until its phase begins (a hold before a retraction holds).
-    if (keys.back().time < previous_end) keys.push_back({previous_end, keys.back().state});
+    wait_until(keys, previous_end);
     if (phase.kind == PhaseKind::stroke && phase.overshoot > 0.0 && pose) {
       HandState past = state;
-      past.wrist = state.wrist + phase.overshoot * (state.wrist - keys.back().state.wrist);
+      past.wrist = state.wrist + phase.overshoot * (state.wrist - keys.back().value.wrist);
       keys.push_back({ends[p], past});
       const double next_end = p + 1 < ends.size() ? ends[p + 1] : ends[p] + kSettleSeconds;
       keys.push_back({std::min(ends[p] + kSettleSeconds, next_end), state});
@@ -89,13 +111,9 @@ std::vector<Key> hand_keys(const GestureSpace& space, Side side, const HandPose&
 }
 
 // The torso's keys: lean, twist and shrug (degrees) at each phase end that sets them.
-struct BodyKey {
-  double time = 0.0;
-  Vec3 value = Vec3::Zero();
-};
-std::vector<BodyKey> body_keys(const Gesture& gesture, double start, const std::vector<double>& ends,
-                               double amplitude, bool mirror) {
-  std::vector<BodyKey> keys{{0.0, Vec3::Zero()}, {start, Vec3::Zero()}};
+std::vector<Key<Vec3>> body_keys(const Gesture& gesture, double start,
+                                 const std::vector<double>& ends, double amplitude, bool mirror) {
+  std::vector<Key<Vec3>> keys{{0.0, Vec3::Zero()}, {start, Vec3::Zero()}};
   for (std::size_t p = 0; p < gesture.phases.size(); ++p) {
     const GesturePhase& phase = gesture.phases[p];
     Vec3 value;
@@ -108,21 +126,10 @@ std::vector<BodyKey> body_keys(const Gesture& gesture, double start, const std::
     else
       continue;
     const double previous_end = p == 0 ? start : ends[p - 1];
-    if (keys.back().time < previous_end) keys.push_back({previous_end, keys.back().value});
+    wait_until(keys, previous_end);
     keys.push_back({std::max(ends[p], previous_end), value});
   }
   return keys;
-}
-
-Vec3 body_at(const std::vector<BodyKey>& keys, double t) {
-  if (t <= keys.front().time) return keys.front().value;
-  for (std::size_t k = 1; k < keys.size(); ++k)
-    if (t < keys[k].time) {
-      const double span = keys[k].time - keys[k - 1].time;
-      const double s = span > 0.0 ? min_jerk((t - keys[k - 1].time) / span) : 1.0;
-      return keys[k - 1].value + s * (keys[k].value - keys[k - 1].value);
-    }
-  return keys.back().value;
 }
 
 // A damped spring on the hand's turn (as a rotation vector) and finger curls, stepped once a
@@ -157,17 +164,6 @@ class HandSpring {
   std::array<double, 7> rates_{};
 };
 
-HandState state_at(const std::vector<Key>& keys, double t) {
-  if (t <= keys.front().time) return keys.front().state;
-  for (std::size_t k = 1; k < keys.size(); ++k)
-    if (t < keys[k].time) {
-      const double span = keys[k].time - keys[k - 1].time;
-      return blend(keys[k - 1].state, keys[k].state,
-                   span > 0.0 ? min_jerk((t - keys[k - 1].time) / span) : 1.0);
-    }
-  return keys.back().state;
-}
-
 // The head's movement at time t: pitch (nod, down positive), yaw (shake) and roll (tilt) in
 // degrees, each with an envelope that starts and ends at zero.
 Vec3 head_at(const Gesture& gesture, const std::vector<double>& starts,
@@ -188,10 +184,8 @@ Vec3 head_at(const Gesture& gesture, const std::vector<double>& starts,
   return angles;
 }
 
-// A turn about a world axis as a joint's local change from rest (see gesture_pose.cpp).
-Quat local_turn(const Quat& rest_world, const Vec3& axis, double degrees) {
-  return rest_world.conjugate() * Quat(Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized())) *
-         rest_world;
+Quat turn_degrees(const Quat& rest_world, const Vec3& axis, double degrees) {
+  return joint_turn(rest_world, axis, degrees * kPi / 180.0);
 }
 
 }  // namespace
@@ -261,7 +255,7 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
   }
   out.clip.skeleton = skeleton;
   out.clip.frame_rate = options.fps;
-  HandSpring left_spring(state_at(left, 0.0)), right_spring(state_at(right, 0.0));
+  HandSpring left_spring(value_at(left, 0.0)), right_spring(value_at(right, 0.0));
   const int frames = std::max(2, static_cast<int>(std::lround((t + options.tail) * options.fps)) + 1);
   for (int f = 0; f < frames; ++f) {
     const double time = f / options.fps;
@@ -280,7 +274,7 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
       const double bend = kBreathDegrees * std::sin(2.0 * kPi * (kBreathHz * time + phase_of_breath));
       pose.rotations[static_cast<std::size_t>(*chest)] =
           pose.rotations[static_cast<std::size_t>(*chest)] *
-          local_turn(rest_world[static_cast<std::size_t>(*chest)].rotation, -Vec3::UnitX(), bend);
+          turn_degrees(rest_world[static_cast<std::size_t>(*chest)].rotation, -Vec3::UnitX(), bend);
     }
     // The head: pitch about the left-right axis (+X; down is a turn of +Z towards -Y), yaw about
     // +Y, roll about +Z; the neck takes a third of it.
@@ -289,25 +283,25 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
       for (const auto& [joint, share] : {std::pair{*head, neck ? 2.0 / 3.0 : 1.0}, std::pair{neck.value_or(-1), 1.0 / 3.0}}) {
         if (joint < 0) continue;
         const Quat& rw = rest_world[static_cast<std::size_t>(joint)].rotation;
-        const Quat turn = local_turn(rw, Vec3::UnitY(), share * angles.y()) *
-                          local_turn(rw, Vec3::UnitX(), share * angles.x()) *
-                          local_turn(rw, Vec3::UnitZ(), share * angles.z());
+        const Quat turn = turn_degrees(rw, Vec3::UnitY(), share * angles.y()) *
+                          turn_degrees(rw, Vec3::UnitX(), share * angles.x()) *
+                          turn_degrees(rw, Vec3::UnitZ(), share * angles.z());
         pose.rotations[static_cast<std::size_t>(joint)] = pose.rotations[static_cast<std::size_t>(joint)] * turn;
       }
     // The torso: lean about the left-right axis (forward is +Z towards -Y: +X), twist about +Y
     // (towards the left: +Z towards +X), shrug raising each shoulder joint about the front axis.
-    const Vec3 torso = body_at(torso_keys, time);
+    const Vec3 torso = value_at(torso_keys, time);
     for (const auto& [joint, share] : spine_shares) {
       const Quat& rw = rest_world[static_cast<std::size_t>(joint)].rotation;
       pose.rotations[static_cast<std::size_t>(joint)] =
           pose.rotations[static_cast<std::size_t>(joint)] *
-          local_turn(rw, Vec3::UnitY(), share * torso.y()) * local_turn(rw, Vec3::UnitX(), share * torso.x());
+          turn_degrees(rw, Vec3::UnitY(), share * torso.y()) * turn_degrees(rw, Vec3::UnitX(), share * torso.x());
     }
     for (const auto& [joint, up] : {std::pair{left_shoulder, 1.0}, std::pair{right_shoulder, -1.0}}) {
       if (!joint || torso.z() == 0.0) continue;
       const Quat& rw = rest_world[static_cast<std::size_t>(*joint)].rotation;
       pose.rotations[static_cast<std::size_t>(*joint)] =
-          pose.rotations[static_cast<std::size_t>(*joint)] * local_turn(rw, Vec3::UnitZ(), up * torso.z());
+          pose.rotations[static_cast<std::size_t>(*joint)] * turn_degrees(rw, Vec3::UnitZ(), up * torso.z());
     }
     // The hands' targets are body-relative: they move with the chest (lean, twist, breath).
     const auto world = motion::forward_kinematics(skeleton, pose);
@@ -316,7 +310,7 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
     const Quat carried = (now.rotation * then.rotation.conjugate()).normalized();
     for (const auto& [side, keys, spring] : {std::tuple{Side::left, &left, &left_spring},
                                              std::tuple{Side::right, &right, &right_spring}}) {
-      const HandState planned = state_at(*keys, time);
+      const HandState planned = value_at(*keys, time);
       HandState state = options.secondary && f > 0 ? spring->step(planned, 1.0 / options.fps) : planned;
       state.wrist = now.position + carried * (state.wrist - then.position);
       state.turn = (carried * state.turn).normalized();

@@ -327,14 +327,9 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
     }
     if (o.still_at && !(*o.still_at >= 0.0 && std::isfinite(*o.still_at)))
       fail("--still-at {}: give a time in seconds, 0 or more", *o.still_at);
-    video::VideoOptions checked;
-    checked.width = r.width;
-    checked.height = r.height;
-    checked.fps = o.fps;
-    checked.crf = o.crf;
-    checked.preset = o.preset;
     for (const auto& output : o.outputs)
-      if (extension_of(output) == ".mp4") video::check_options(output, checked);
+      if (extension_of(output) == ".mp4")
+        video::check_options(output, pipeline::video_options(video_request, o.fps));
   }
   std::optional<avatar::Avatar> avatar_model;
   if (needs_avatar) {

@@ -29,17 +29,22 @@ std::vector<render::Camera> shot_cameras(const avatar::Avatar& avatar,
   return out;
 }
 
+video::VideoOptions video_options(const VideoRequest& request, double fps) {
+  video::VideoOptions options;
+  options.width = request.render.width;
+  options.height = request.render.height;
+  options.fps = fps;
+  options.crf = request.crf;
+  options.preset = request.preset;
+  options.bottom_up = true;  // OpenGL reads the frames back bottom row first
+  return options;
+}
+
 void render_video(const Performance& performance, const avatar::Avatar& avatar,
                   const avatar::AvatarAnimation& animation, const VideoRequest& request,
                   const std::filesystem::path& output) {
   render::check(request.render);
-  video::VideoOptions options;
-  options.width = request.render.width;
-  options.height = request.render.height;
-  options.fps = animation.fps;
-  options.crf = request.crf;
-  options.preset = request.preset;
-  options.bottom_up = true;
+  const video::VideoOptions options = video_options(request, animation.fps);
   if (!request.frames_dir.empty()) {
     std::error_code error;
     std::filesystem::create_directories(request.frames_dir, error);

@@ -136,19 +136,7 @@ void Framebuffer::bind() const {
 }
 
 void Framebuffer::read_rgba(std::span<std::uint8_t> rgba) const {
-  const std::size_t expected = static_cast<std::size_t>(width_) * height_ * 4;
-  if (rgba.size() != expected)
-    fail("framebuffer read-back needs {} bytes, got {}", expected, rgba.size());
-  GLuint source = draw_fbo_;
-  if (resolve_fbo_) {
-    glBlitNamedFramebuffer(draw_fbo_, resolve_fbo_, 0, 0, width_, height_, 0, 0, width_, height_,
-                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    source = resolve_fbo_;
-  }
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  read_rgba_region(0, 0, width_, height_, rgba);
 }
 
 void Framebuffer::read_rgba_region(int x, int y, int w, int h, std::span<std::uint8_t> rgba) const {

@@ -78,6 +78,11 @@ struct HandState {
   FingerCurls curls;
 };
 
+// A turn by `radians` about a world-space `axis` (at rest) as the change of a joint's local
+// rotation from its rest: rest_world⁻¹ · turn · rest_world, so the same numbers pose skeletons
+// whatever their joints' local axes. Apply it after the joint's rest rotation.
+motion::Quat joint_turn(const motion::Quat& rest_world, const motion::Vec3& axis, double radians);
+
 // The gesture space of one skeleton, measured at its rest pose (which must be a T-pose or an
 // A-pose standing up +Y and facing +Z, as motion::default_skeleton and the avatars are).
 class GestureSpace {

@@ -33,6 +33,10 @@ struct VideoRequest {
   std::function<void(long, long)> progress;
 };
 
+// The encoder's options for a request at `fps` (what render_video writes with; a caller checks
+// them with video::check_options before the work starts).
+video::VideoOptions video_options(const VideoRequest& request, double fps);
+
 // Throws orate::Error for bad options, no OpenGL, an unwritable output or frames folder, or an
 // encoder failure (disk full); nothing is left at `output` then.
 void render_video(const Performance& performance, const avatar::Avatar& avatar,
