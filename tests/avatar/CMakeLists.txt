@@ -11,3 +11,7 @@ orate_test(test_avatar_data
   SOURCES test_avatar_data.cpp
   DEPS orate::avatar
   LABELS integration)
+orate_test(test_glb_writer
+  SOURCES test_glb_writer.cpp
+  DEPS orate::avatar nlohmann_json::nlohmann_json
+  LABELS unit)
