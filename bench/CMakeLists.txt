@@ -100,3 +100,11 @@ add_executable(eval_video_sync eval_video_sync.cpp)
 target_link_libraries(eval_video_sync PRIVATE orate::pipeline orate::render)
 target_compile_definitions(eval_video_sync PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}")
 orate_apply_warnings(eval_video_sync)
+
+# The built-in avatar (issue 8): generation time and size, elbow and wrist volume and hands
+# inside the torso over every gesture of the built-in library; prints Markdown.
+#   build/bench/eval_avatar [--runs 3] [--seeds 2]
+add_executable(eval_avatar eval_avatar.cpp)
+target_link_libraries(eval_avatar PRIVATE orate::avatar orate::body)
+target_compile_definitions(eval_avatar PRIVATE ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+orate_apply_warnings(eval_avatar)

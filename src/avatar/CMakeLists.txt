@@ -2,6 +2,7 @@
 # textures (the library holds the implementation; no source file defines it).
 orate_library(avatar
   SOURCES glb_container.cpp gltf_loader.cpp vrm.cpp avatar.cpp face_mapping.cpp info.cpp animation_export.cpp posing.cpp
+          default_avatar.cpp generator/sculpt.cpp generator/body.cpp generator/head.cpp
           glb_writer.cpp
   PUBLIC_DEPS orate::core orate::motion orate::face Eigen3::Eigen
   PRIVATE_DEPS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer

@@ -15,3 +15,7 @@ orate_test(test_glb_writer
   SOURCES test_glb_writer.cpp
   DEPS orate::avatar nlohmann_json::nlohmann_json
   LABELS unit)
+orate_test(test_default_avatar
+  SOURCES test_default_avatar.cpp
+  DEPS orate::avatar
+  LABELS unit)
