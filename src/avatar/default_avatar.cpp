@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "generator/generator.hpp"
+#include "orate/avatar/glb_writer.hpp"
 #include "gltf_internal.hpp"
 #include "orate/face/arkit.hpp"
 #include "orate/motion/default_skeleton.hpp"
@@ -123,7 +124,7 @@ Avatar generate_default_avatar() {
   const generator::Rig rig(motion::default_skeleton());
   Avatar avatar;
   avatar.source = "built-in avatar";
-  avatar.generator = "orate avatar generator " + std::to_string(kDefaultAvatarVersion);
+  avatar.generator = "orate built-in avatar v" + std::to_string(kDefaultAvatarVersion);
   const int joints = rig.skeleton.size();
   for (int j = 0; j < joints; ++j) {
     const motion::Joint& joint = rig.skeleton.joint(j);
@@ -184,6 +185,11 @@ Avatar generate_default_avatar() {
   add_mesh("Eyes", {primitive(std::move(head.eyes), generator::kEyes)}, true);
   map_humanoid_by_names(avatar);
   return avatar;
+}
+
+void write_default_avatar(const std::filesystem::path& path) {
+  const Avatar avatar = generate_default_avatar();
+  write_avatar_glb(avatar, path, {.generator = avatar.generator});
 }
 
 }  // namespace orate::avatar

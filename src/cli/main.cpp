@@ -8,23 +8,27 @@
 #include <map>
 
 #include "orate/audio/audio.hpp"
+#include "orate/avatar/default_avatar.hpp"
 #include "orate/avatar/info.hpp"
-#include "orate/pipeline/avatar_animation.hpp"
 #include "orate/body/build.hpp"
 #include "orate/body/gesture_realiser.hpp"
 #include "orate/body/motion_database.hpp"
-#include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/file.hpp"
 #include "orate/core/log.hpp"
 #include "orate/core/progress.hpp"
+#include "orate/core/strings.hpp"
 #include "orate/face/livelink_csv.hpp"
 #include "orate/motion/bvh.hpp"
 #include "orate/pipeline/analyze.hpp"
 #include "orate/pipeline/animate.hpp"
+#include "orate/pipeline/avatar_animation.hpp"
 #include "orate/pipeline/body_eval.hpp"
+#include "orate/pipeline/default_avatar.hpp"
 #include "orate/pipeline/default_motion_database.hpp"
 #include "orate/pipeline/render_video.hpp"
+#include "orate/render/contact_sheet.hpp"
+#include "orate/render/gl_context.hpp"
 #include "orate/speech/tts.hpp"
 #include "face_commands.hpp"
 
@@ -228,7 +232,8 @@ void add_animation_options(CLI::App& command, Options& o, const char* outputs) {
                      "built-in gesture library");
   command.add_flag("--no-body", o.no_body, "face only: no body motion (and no .bvh output)");
   command.add_option("--avatar", o.avatar,
-                     "avatar (.glb, .vrm) for .glb, .mp4 and .png outputs");
+                     "avatar (.glb, .vrm) for .glb, .mp4 and .png outputs; default: the built-in "
+                     "avatar");
   command.add_option("--seed", o.seed,
                      "seed of the body and face motion: another seed, another valid motion")
       ->capture_default_str();
@@ -288,9 +293,6 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
   for (const auto& output : o.outputs) {
     const auto ext = extension_of(output);
     if (ext == ".bvh" && o.no_body) fail("{}: a .bvh output is body motion, which --no-body leaves out", output);
-    if ((ext == ".glb" || ext == ".mp4" || ext == ".png") && o.avatar.empty())
-      fail("{}: {} needs an avatar: --avatar FILE.glb", output,
-           ext == ".glb" ? "an animated GLB" : "rendering");
     needs_avatar |= ext == ".glb" || ext == ".mp4" || ext == ".png";
     video |= ext == ".mp4" || ext == ".png";
   }
@@ -333,7 +335,8 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
   }
   std::optional<avatar::Avatar> avatar_model;
   if (needs_avatar) {
-    avatar_model = avatar::load_avatar(o.avatar);
+    avatar_model = avatar::load_avatar(o.avatar.empty() ? pipeline::default_avatar_path()
+                                                        : fs::path(o.avatar));
     if (video) {
       avatar::require_skinned(*avatar_model);
       avatar::require_humanoid(*avatar_model);
@@ -455,12 +458,24 @@ int main(int argc, char** argv) {
       });
   add_animation_options(*say, o, kVideoOutputs);
 
-  auto* avatar = app.add_subcommand("avatar", "inspect avatar files (glTF, GLB, VRM)");
+  auto* avatar = app.add_subcommand("avatar", "make and inspect avatars (glTF, GLB, VRM)");
   avatar->require_subcommand(1);
-  std::string avatar_file;
+  std::string avatar_file, avatar_output;
   auto* avatar_info = avatar->add_subcommand(
       "info", "what an avatar has: meshes, skin, humanoid bones, morph targets, materials");
   avatar_info->add_option("FILE", avatar_file, "a .glb, .gltf or .vrm file")->required();
+  auto* avatar_generate = avatar->add_subcommand(
+      "generate", "write the built-in avatar (ARKit-52 face, humanoid skeleton) as a GLB");
+  avatar_generate->add_option("-o,--output", avatar_output, "the .glb file to write")->required();
+  render::SheetOptions sheet;
+  std::string sheet_camera = "face";
+  auto* avatar_sheet = avatar->add_subcommand(
+      "sheet", "a contact sheet of the avatar's 52 ARKit blendshapes at weight 1, as PNG");
+  avatar_sheet->add_option("FILE", avatar_file, "a .glb, .gltf or .vrm file; default: built-in");
+  avatar_sheet->add_option("-o,--output", avatar_output, "the .png file to write")->required();
+  avatar_sheet->add_option("--tile", sheet.tile, "tile size in pixels [64, 1024]")->capture_default_str();
+  avatar_sheet->add_option("--columns", sheet.columns, "tiles a row [1, 53]")->capture_default_str();
+  avatar_sheet->add_option("--camera", sheet_camera, "shot: face, upper or full")->capture_default_str();
 
   // orate motion-db build DIR -o DB | orate motion-db info DB (docs/motion-db.md)
   auto* motion_db = app.add_subcommand("motion-db", "build or inspect a motion database");
@@ -590,6 +605,21 @@ int main(int argc, char** argv) {
                                  takes.size(), gesture_dir);
     } else if (db_info_cmd->parsed()) {
       std::cout << body::describe_motion_database(body::load_motion_database(db_input), db_input);
+    } else if (avatar_generate->parsed()) {
+      check_outputs({avatar_output}, {".glb"}, "avatar generate");
+      avatar::write_default_avatar(avatar_output);
+    } else if (avatar_sheet->parsed()) {
+      check_outputs({avatar_output}, {".png"}, "avatar sheet");
+      const auto shot = render::shot_named(sheet_camera);
+      if (!shot) fail("avatar sheet: unknown camera '{}' (cameras: face, upper, full)", sheet_camera);
+      sheet.shot = *shot;
+      const auto loaded = avatar_file.empty() ? avatar::generate_default_avatar()
+                                              : avatar::load_avatar(avatar_file);
+      avatar::require_skinned(loaded);
+      avatar::require_humanoid(loaded);
+      const auto context = render::GlContext::create();
+      const render::Image image = render::blendshape_sheet(loaded, sheet);
+      render::write_png(avatar_output, image.width, image.height, image.rgba, false);
     } else if (avatar_info->parsed()) {
       auto loaded = avatar::load_avatar(avatar_file);
       std::cout << avatar::format_report(loaded, avatar::describe(loaded));

@@ -17,7 +17,7 @@ orate_embed_asset("${PROJECT_SOURCE_DIR}/assets/gestures/library.json" embedded_
 
 orate_library(pipeline
   SOURCES analyze.cpp timeline_json.cpp animate.cpp body.cpp body_eval.cpp lips.cpp avatar_animation.cpp render_video.cpp
-          default_motion_database.cpp
+          default_motion_database.cpp default_avatar.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded_lip_model.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded_gesture_library.cpp
   PUBLIC_DEPS orate::speech orate::audio orate::text orate::face orate::body orate::avatar orate::render orate::video

@@ -208,7 +208,10 @@ assert {"Hips", "Head", "LeftForeArm", "RightHand"} <= nodes, nodes
 PY
     expect_ok "animate avatar face only" "$orate" animate --avatar "$avatar_glb" -o face.glb --text "Hi there."
     expect_ok "face glb validates" node "$source_dir/tools/gltf_validate.js" face.glb
-    expect_error "animate glb without avatar" "needs an avatar" "$orate" animate --text hi -o x.glb
+    expect_ok "animate glb on the built-in avatar" "$orate" animate --text "Hi there." -o builtin.glb
+    expect_ok "built-in avatar's animated glb validates" node "$source_dir/tools/gltf_validate.js" builtin.glb
+    grep -q ": 0 errors" out.log && ok || bad "gltf validator: $(cat out.log)"
+    rm -f builtin.glb
     echo "not an avatar" > fake.glb
     expect_error "animate glb bad avatar" "fake.glb" "$orate" animate --text hi --avatar fake.glb -o x.glb
     rm -f fake.glb

@@ -10,8 +10,10 @@ work="$3"
 source_dir="$4"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-# The built-in motion database is cached beside the work folder, not in the user's home.
+# The built-in motion database and avatar are cached beside the work folder, not in the user's
+# home, and made afresh each run.
 export ORATE_CACHE_DIR="$work-cache"
+rm -rf "$ORATE_CACHE_DIR"
 source "$here/cli_checks.sh"
 
 finish() {
@@ -23,9 +25,37 @@ finish() {
 avatar="$data/avatars/brunette-t.glb"
 small=(--width 320 --height 180)
 
-# --- option errors that need no avatar file to exist (checked before anything is loaded)
-expect_error "mp4 without avatar" "needs an avatar" "$orate" render --text hi -o x.mp4
-expect_error "png without avatar" "needs an avatar" "$orate" render --text hi -o x.png
+# --- the built-in avatar: made on first use (into the cache), valid glTF, a blendshape sheet
+expect_ok "say on the built-in avatar" "$orate" -q say "Hello, I have three ideas." "${small[@]}" \
+  -o builtin.mp4 -o builtin.png
+[[ -f "$ORATE_CACHE_DIR/default-avatar-v1.glb" ]] && ok || bad "built-in avatar not cached"
+ffprobe -v error -show_entries stream=codec_type,width,height -of csv=p=0 builtin.mp4 >probe.txt 2>&1
+grep -q "video,320,180" probe.txt && grep -q "^audio" probe.txt && ok || bad "builtin.mp4: $(cat probe.txt)"
+python3 - <<'PY' || bad "builtin.png is not a 320x180 PNG"
+import struct
+b = open("builtin.png", "rb").read(24)
+assert b[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", b[16:24]) == (320, 180)
+PY
+expect_ok "avatar generate" "$orate" avatar generate -o default.glb
+cmp -s default.glb "$ORATE_CACHE_DIR/default-avatar-v1.glb" && ok || bad "generated avatar differs from the cached one"
+expect_ok "built-in avatar validates" node "$source_dir/tools/gltf_validate.js" default.glb
+grep -q ": 0 errors" out.log && ok || bad "gltf validator: $(cat out.log)"
+expect_ok "built-in avatar info" "$orate" avatar info default.glb
+grep -q "ARKit-52: 52 of 52 present" out.log && grep -q "52 of 52 bones" out.log && ok || bad "avatar info: $(cat out.log)"
+expect_ok "avatar sheet" "$orate" avatar sheet -o sheet.png --tile 64 --columns 53
+python3 - <<'PY' || bad "sheet size"
+import struct
+b = open("sheet.png", "rb").read()
+w, h = struct.unpack(">II", b[16:24])
+assert (w, h) == (53 * 64, 64 + 22), (w, h)
+PY
+expect_error "avatar generate to a txt" "x.txt" "$orate" avatar generate -o x.txt
+expect_error "avatar generate into no folder" "missing/x.glb" "$orate" avatar generate -o missing/x.glb
+[[ ! -e missing ]] && ok || bad "avatar generate left missing/"
+expect_error "avatar sheet tile size" "tile size 10" "$orate" avatar sheet --tile 10 -o s.png
+expect_error "avatar sheet camera" "unknown camera 'side'" "$orate" avatar sheet --camera side -o s.png
+[[ ! -e s.png ]] && ok || bad "avatar sheet left s.png"
+rm -f builtin.mp4 builtin.png default.glb sheet.png probe.txt
 
 if [[ ! -f "$avatar" ]]; then
   echo "SKIP: $avatar not available: no avatar rendering tests"

@@ -4,10 +4,12 @@
 // the 52 ARKit blendshapes as morph targets (docs/avatar.md, "The built-in avatar").
 //
 //   orate::avatar::Avatar avatar = orate::avatar::generate_default_avatar();
-//   orate::avatar::write_avatar_glb(avatar, "default.glb");      // glb_writer.hpp
+//   orate::avatar::write_default_avatar("default.glb");          // the same, as a GLB
 //
 // The result is deterministic: the same build makes the same avatar, vertex for vertex.
 #pragma once
+
+#include <filesystem>
 
 #include "orate/avatar/avatar.hpp"
 
@@ -17,5 +19,8 @@ namespace orate::avatar {
 inline constexpr int kDefaultAvatarVersion = 1;
 
 Avatar generate_default_avatar();
+
+// Generates it and writes it as a GLB (write_avatar_glb: atomically, errors naming the file).
+void write_default_avatar(const std::filesystem::path& path);
 
 }  // namespace orate::avatar
