@@ -2,6 +2,7 @@
 #include "orate/avatar/default_avatar.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "generator/generator.hpp"
@@ -51,10 +52,12 @@ Texture skin_texture(const std::vector<Vec2>& paint) {
   });
 }
 
+// Three flat colours a row, two rows (generator::atlas): shirt, trousers, shoes; soles, hair.
 Texture clothing_texture() {
-  return texture("clothing", 64, [](float x, float y) {
-    if (y < 0.5f) return x < 0.5f ? Rgb(46, 112, 134) : Rgb(48, 54, 70);
-    return x < 0.5f ? Rgb(236, 234, 228) : Rgb(58, 58, 62);
+  return texture("clothing", 96, [](float x, float y) {
+    const std::array<Rgb, 6> blocks = {Rgb(46, 112, 134), Rgb(48, 54, 70),  Rgb(236, 234, 228),
+                                       Rgb(58, 58, 62),   Rgb(64, 44, 34),  Rgb(64, 44, 34)};
+    return blocks[u(std::min(static_cast<int>(x * 3.0f), 2) + 3 * (y < 0.5f ? 0 : 1))];
   });
 }
 

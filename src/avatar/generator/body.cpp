@@ -326,6 +326,7 @@ BodyParts make_body(const Rig& rig) {
   body.clothing = make_shirt(rig, bindings);
   append(body.clothing, make_trousers(rig, bindings));
   append(body.clothing, make_shoes(rig, bindings));
+  append(body.clothing, make_hair(rig));
   body.hands = make_hand(rig, bindings, "Left");
   append(body.hands, make_hand(rig, bindings, "Right"));
   return body;

@@ -84,11 +84,12 @@ enum Material : int { kSkin = 0, kClothing = 1, kEyes = 2 };
 
 // UV squares of the atlases (centres in [0, 1]^2).
 namespace atlas {
-// Clothing: four flat blocks.
-inline const Vec2 kShirt{0.25f, 0.25f};
-inline const Vec2 kTrousers{0.75f, 0.25f};
-inline const Vec2 kShoes{0.25f, 0.75f};
-inline const Vec2 kSole{0.75f, 0.75f};
+// Clothing: flat blocks, three across and two down.
+inline const Vec2 kShirt{1.0f / 6.0f, 0.25f};
+inline const Vec2 kTrousers{0.5f, 0.25f};
+inline const Vec2 kShoes{5.0f / 6.0f, 0.25f};
+inline const Vec2 kSole{1.0f / 6.0f, 0.75f};
+inline const Vec2 kHair{0.5f, 0.75f};
 // Eyes: the iris disc of the front hemisphere in [0, 0.5]^2; flat blocks elsewhere.
 inline const Vec2 kIrisCentre{0.25f, 0.25f};
 inline constexpr float kIrisRadius = 0.25f;  // UV radius of the hemisphere's rim
@@ -98,7 +99,7 @@ inline const Vec2 kGums{0.75f, 0.75f};  // the inside of the mouth
 }  // namespace atlas
 
 struct BodyParts {
-  Part clothing;  // shirt, trousers, shoes
+  Part clothing;  // shirt, trousers, shoes, and the hair
   Part hands;     // skin
 };
 BodyParts make_body(const Rig& rig);
@@ -116,5 +117,6 @@ struct HeadParts {
   Part eyes;    // both eyeballs (eye atlas); 52 targets, only the gaze ones move
 };
 HeadParts make_head(const Rig& rig);
+Part make_hair(const Rig& rig);
 
 }  // namespace orate::avatar::generator

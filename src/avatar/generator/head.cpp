@@ -178,16 +178,42 @@ Shape eye_window(const Face& face, int eye) {
           Box{centre.array() - 0.03f, centre.array() + 0.03f}};
 }
 
-// The skin texture's projection: around the vertical axis through the head, the front half of
-// the head in the texture's top half and the back half in its bottom half (so the seam at the
-// back, and the front-to-back switch at the sides, sweep only over plain skin).
+// The skin texture's projection: round the vertical axis through the head (u the direction, the
+// face in the middle, the seam at the back) by height (v, the crown at the top).
 constexpr float kPaintTop = 1.74f, kPaintBottom = 1.38f, kPaintAxisZ = 0.0f;
 
 Vec2 head_uv(const Vec3& p) {
   const float azimuth = std::atan2(p.x(), p.z() - kPaintAxisZ);
   const float t = std::clamp((kPaintTop - p.y()) / (kPaintTop - kPaintBottom), 0.0f, 1.0f);
-  const bool front = std::abs(azimuth) <= 0.5f * kPi;
-  return {0.5f + azimuth / (2.0f * kPi), (front ? 0.0f : 0.5f) + 0.5f * t};
+  return {0.5f + azimuth / (2.0f * kPi), t};
+}
+
+// Gives the triangles across the seam at the back their own copies of the vertices on its near
+// side with u past 1 (the texture repeats), so no triangle spans the whole texture.
+void split_seam(Part& part) {
+  std::vector<std::uint32_t> copy(part.mesh.positions.size(), ~0u);
+  for (std::size_t t = 0; t + 2 < part.mesh.indices.size(); t += 3) {
+    float lo = 1.0f, hi = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      const float x = part.uvs[part.mesh.indices[t + u(k)]].x();
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    if (hi - lo <= 0.5f) continue;
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t& v = part.mesh.indices[t + u(k)];
+      if (part.uvs[v].x() >= 0.5f) continue;
+      if (copy[v] == ~0u) {
+        copy[v] = static_cast<std::uint32_t>(part.mesh.positions.size());
+        part.mesh.positions.push_back(part.mesh.positions[v]);
+        part.mesh.normals.push_back(part.mesh.normals[v]);
+        part.uvs.push_back(part.uvs[v] + Vec2(1.0f, 0.0f));
+        part.skin.joints.push_back(part.skin.joints[v]);
+        part.skin.weights.push_back(part.skin.weights[v]);
+      }
+      v = copy[v];
+    }
+  }
 }
 
 // The paint at a point of the sculpted (open-mouthed) head: x the lips and the inside of the
@@ -226,12 +252,12 @@ Vec2 paint_at(const Vec3& o, const Face& face) {
 }
 
 // The paint over the skin texture (kSkinPaintSize squared, rows top first): each texel of the
-// face's part of the front half finds the head's surface under it by marching in from outside.
+// face's part finds the head's surface under it by marching in from outside.
 std::vector<Vec2> paint_skin(const Sculpt& head, const Face& face) {
   const int n = kSkinPaintSize;
   std::vector<Vec2> paint(u(n * n), Vec2::Zero());
-  for (int row = 0; row < n / 2; ++row) {
-    const float t = (static_cast<float>(row) + 0.5f) / static_cast<float>(n / 2);
+  for (int row = 0; row < n; ++row) {
+    const float t = (static_cast<float>(row) + 0.5f) / static_cast<float>(n);
     const float y = kPaintTop - t * (kPaintTop - kPaintBottom);
     if (y < face.mouth_y - 0.035f || y > face.eyes[0].y() + 0.05f) continue;
     for (int column = 0; column < n; ++column) {
@@ -304,7 +330,29 @@ Part make_skin(const Rig& rig, const Face& face, std::vector<Vec2>& paint) {
   part.skin = skin_weights(s, bindings, part.mesh, rig.skeleton.size(), 0.01f, 0);
   part.uvs.reserve(part.mesh.positions.size());
   for (const Vec3& o : part.mesh.positions) part.uvs.push_back(head_uv(o));
+  split_seam(part);
   paint = paint_skin(s, face);
+  return part;
+}
+
+// Short hair: a shell over the cranium, cut along a hairline that runs from the forehead down
+// to the nape, clear of the ears; rigid on the head.
+Part make_hair_part(const Rig& rig, const Face& face) {
+  const Vec3 f(0.0f, face.eyes[0].y(), face.eyes[0].z());
+  Sculpt s;
+  s.add(ellipsoid(f + Vec3(0, 0.032f, -0.097f), Vec3(0.0845f, 0.095f, 0.1055f)), 0.0f, 0);
+  // Below the hairline: a plane rising from the nape to the forehead.
+  const Vec3 front = f + Vec3(0, 0.05f, 0.0f), back = f + Vec3(0, -0.035f, -0.19f);
+  const Vec3 normal = Vec3(0, front.z() - back.z(), -(front.y() - back.y())).normalized();
+  s.subtract(Shape{[=](const Vec3& p) { return (p - front).dot(normal); },
+                   Box{Vec3(-0.2f, 1.3f, -0.3f), Vec3(0.2f, 1.9f, 0.3f)}},
+             0.004f);
+  for (const float x : {1.0f, -1.0f})
+    s.subtract(sphere(f + Vec3(x * 0.08f, 0.0f, -0.095f), 0.028f), 0.006f);
+  Part part;
+  part.mesh = mesh_surface(s, 0.003f, 3000);
+  part.uvs.assign(part.mesh.positions.size(), atlas::kHair);
+  part.skin = rigid_skinning(part.mesh.positions.size(), rig.joint("Head"));
   return part;
 }
 
@@ -595,6 +643,8 @@ Part split_interior(Part& skin, const std::vector<Vec3>& open, const Face& face)
 }
 
 }  // namespace
+
+Part make_hair(const Rig& rig) { return make_hair_part(rig, make_face(rig)); }
 
 HeadParts make_head(const Rig& rig) {
   const Face face = make_face(rig);

@@ -11,15 +11,19 @@ namespace orate::avatar::generator {
 namespace {
 
 constexpr float kFar = 1e6f;
-// How far outside a primitive's own bounds its influence is ignored (beyond its blend radius).
-constexpr float kMargin = 0.012f;
+// How far outside a primitive's own bounds its influence is ignored, beyond the blend radii.
+constexpr float kMargin = 0.005f;
 
 float combine(float d, const Primitive& p, float s) {
   if (p.subtract) return -smooth_min(-d, s, p.blend);
   return smooth_min(d, s, p.blend);
 }
 
-Box reach(const Primitive& p) { return p.shape.bounds.grown(p.blend + kMargin); }
+// Where a primitive can change the field: within its own blend radius of its bounds, and within
+// the largest blend radius of any primitive (a later smooth union blends with it there).
+Box reach(const Primitive& p, float largest_blend) {
+  return p.shape.bounds.grown(p.blend + largest_blend + kMargin);
+}
 
 // Corner c of a cell (bit 0: +x, bit 1: +y, bit 2: +z) relative to its first corner.
 Vec3 corner_offset(int c) {
@@ -94,16 +98,19 @@ Shape rounded_box(const Vec3& centre, const Vec3& half, float radius,
 
 void Sculpt::add(Shape shape, float blend, int tag) {
   primitives_.push_back({std::move(shape), blend, false, tag});
+  largest_blend_ = std::max(largest_blend_, blend);
 }
 
 void Sculpt::subtract(Shape shape, float blend) {
   primitives_.push_back({std::move(shape), blend, true, -1});
+  largest_blend_ = std::max(largest_blend_, blend);
 }
 
 float Sculpt::distance(const Vec3& p) const {
   float d = kFar;
   for (const Primitive& primitive : primitives_)
-    if (reach(primitive).contains(p)) d = combine(d, primitive, primitive.shape.distance(p));
+    if (reach(primitive, largest_blend_).contains(p))
+      d = combine(d, primitive, primitive.shape.distance(p));
   return d;
 }
 
@@ -150,7 +157,7 @@ RawMesh mesh_surface(const Sculpt& sculpt, float cell, std::size_t max_triangles
   };
   std::vector<float> field(static_cast<std::size_t>(n.x()) * n.y() * n.z(), kFar);
   for (const Primitive& primitive : sculpt.primitives()) {
-    const Box r = reach(primitive);
+    const Box r = reach(primitive, sculpt.largest_blend());
     const Eigen::Vector3i lo =
         ((r.min - origin) / cell).array().floor().cast<int>().max(0);
     const Eigen::Vector3i hi =

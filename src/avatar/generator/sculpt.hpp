@@ -74,9 +74,11 @@ class Sculpt {
   std::vector<Near> near(const Vec3& p, float within) const;
   Box bounds() const;  // of the added primitives
   const std::vector<Primitive>& primitives() const { return primitives_; }
+  float largest_blend() const { return largest_blend_; }
 
  private:
   std::vector<Primitive> primitives_;
+  float largest_blend_ = 0.0f;
 };
 
 struct RawMesh {
