@@ -1,6 +1,7 @@
 // orate: text and speech to avatar animation. This file only parses options and calls
 // pipeline/; every error reaches the user as one line on stderr and a non-zero exit status.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -170,6 +171,7 @@ struct Options {
   std::string preset = "veryfast";
   std::string frames_dir;
   std::optional<double> still_at;
+  std::string sheet;
 };
 
 // "#rrggbb" or "rrggbb" as sRGB in [0, 1].
@@ -260,6 +262,8 @@ void add_video_options(CLI::App& command, Options& o) {
   command.add_option("--crf", o.crf, "H.264 quality [0, 51], lower is better")->capture_default_str();
   command.add_option("--preset", o.preset, "x264 preset, ultrafast ... veryslow")->capture_default_str();
   command.add_option("--frames", o.frames_dir, "also write every frame as PNG into this folder");
+  command.add_option("--sheet", o.sheet,
+                     "also a contact sheet (.png) of the frames at the semantic words' strokes");
   command.add_option("--still-at", o.still_at,
                      "time of the .png output's frame, seconds (default: a third of the way in)");
 }
@@ -295,6 +299,10 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
     if (ext == ".bvh" && o.no_body) fail("{}: a .bvh output is body motion, which --no-body leaves out", output);
     needs_avatar |= ext == ".glb" || ext == ".mp4" || ext == ".png";
     video |= ext == ".mp4" || ext == ".png";
+  }
+  if (!o.sheet.empty()) {
+    check_outputs({o.sheet}, {".png"}, "--sheet");
+    needs_avatar = video = true;
   }
   // Everything a video needs is checked before the speech is made.
   pipeline::VideoRequest video_request;
@@ -358,6 +366,10 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
   // The avatar's animation first: what cannot go onto the avatar fails before any output.
   std::optional<avatar::AvatarAnimation> on_avatar;
   if (avatar_model) on_avatar = pipeline::avatar_animation(performance, *avatar_model);
+  if (!o.sheet.empty() && std::none_of(performance.analysis.semantic.begin(),
+                                       performance.analysis.semantic.end(),
+                                       [](const auto& tag) { return tag.timed; }))
+    fail("{}: the speech has no semantic words to show", o.sheet);
   pipeline::JsonOptions json;
   json.spectral_features = o.spectral;
   write_performance(o.outputs, performance, json);
@@ -369,6 +381,14 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
       pipeline::render_still(*avatar_model, *on_avatar, video_request.render,
                              o.still_at.value_or(duration / 3.0), output);
     }
+  }
+  if (!o.sheet.empty()) {
+    // Tiles 480 pixels wide in the video's shape.
+    render::RenderOptions tile = video_request.render;
+    tile.width = 480;
+    tile.height = std::max(16, 2 * static_cast<int>(std::lround(240.0 * video_request.render.height /
+                                                                video_request.render.width)));
+    pipeline::render_word_sheet(performance, *avatar_model, *on_avatar, tile, 4, o.sheet);
   }
   for (const auto& output : o.outputs) {
     if (extension_of(output) != ".mp4") continue;

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "orate/avatar/posing.hpp"
 #include "orate/core/error.hpp"
+#include "orate/render/contact_sheet.hpp"
 #include "orate/render/gl_context.hpp"
 #include "orate/render/image.hpp"
 
@@ -40,6 +42,41 @@ video::VideoOptions video_options(const VideoRequest& request, double fps) {
   return options;
 }
 
+namespace {
+
+int frame_at(const avatar::AvatarAnimation& animation, double seconds) {
+  return std::clamp(static_cast<int>(std::lround(seconds * animation.fps)), 0,
+                    std::max(0, animation.frames - 1));
+}
+
+// Draws frames of the animation one after the other with the shot's cameras.
+class FrameDrawer {
+ public:
+  FrameDrawer(const avatar::Avatar& avatar, const avatar::AvatarAnimation& animation,
+              const render::RenderOptions& options)
+      : avatar_(avatar), animation_(animation), context_(render::GlContext::create()),
+        renderer_(avatar, options), shots_(shot_cameras(avatar, animation, options)),
+        rgba_(renderer_.frame_bytes()) {}
+  const std::vector<std::uint8_t>& draw(int f) {
+    renderer_.set_camera(shots_[static_cast<std::size_t>(f)]);
+    const avatar::AvatarFrame frame = avatar::frame_of(avatar_, animation_, f);
+    avatar::pose_meshes(avatar_, frame, posed_);
+    renderer_.render(frame, posed_, rgba_);
+    return rgba_;
+  }
+
+ private:
+  const avatar::Avatar& avatar_;
+  const avatar::AvatarAnimation& animation_;
+  std::unique_ptr<render::GlContext> context_;
+  render::AvatarRenderer renderer_;
+  std::vector<render::Camera> shots_;
+  std::vector<avatar::PosedMesh> posed_;
+  std::vector<std::uint8_t> rgba_;
+};
+
+}  // namespace
+
 void render_video(const Performance& performance, const avatar::Avatar& avatar,
                   const avatar::AvatarAnimation& animation, const VideoRequest& request,
                   const std::filesystem::path& output) {
@@ -52,17 +89,10 @@ void render_video(const Performance& performance, const avatar::Avatar& avatar,
       fail("{}: cannot make the frames folder ({})", request.frames_dir.string(),
            error ? error.message() : "a file of that name exists");
   }
-  const auto context = render::GlContext::create();
-  render::AvatarRenderer renderer(avatar, request.render);
-  const auto shots = shot_cameras(avatar, animation, request.render);
+  FrameDrawer drawer(avatar, animation, request.render);
   video::Mp4Writer writer(output, options, &performance.analysis.speech.audio);
-  std::vector<avatar::PosedMesh> posed;
-  std::vector<std::uint8_t> rgba(renderer.frame_bytes());
   for (int f = 0; f < animation.frames; ++f) {
-    renderer.set_camera(shots[static_cast<std::size_t>(f)]);
-    const avatar::AvatarFrame frame = avatar::frame_of(avatar, animation, f);
-    avatar::pose_meshes(avatar, frame, posed);
-    renderer.render(frame, posed, rgba);
+    const std::vector<std::uint8_t>& rgba = drawer.draw(f);
     writer.write_frame(rgba);
     if (!request.frames_dir.empty())
       render::write_png(request.frames_dir / fmt::format("frame_{:05}.png", f + 1), options.width,
@@ -79,17 +109,33 @@ void render_still(const avatar::Avatar& avatar, const avatar::AvatarAnimation& a
   if (!std::isfinite(seconds) || seconds < 0.0)
     fail("{}: the still's time {} is not a time in the speech", output.string(), seconds);
   if (animation.frames < 1) fail("{}: the animation has no frames", output.string());
-  const int f = std::clamp(static_cast<int>(std::lround(seconds * animation.fps)), 0,
-                           std::max(0, animation.frames - 1));
-  const auto context = render::GlContext::create();
-  render::AvatarRenderer renderer(avatar, options);
-  renderer.set_camera(shot_cameras(avatar, animation, options)[static_cast<std::size_t>(f)]);
-  std::vector<avatar::PosedMesh> posed;
-  const avatar::AvatarFrame frame = avatar::frame_of(avatar, animation, f);
-  avatar::pose_meshes(avatar, frame, posed);
-  std::vector<std::uint8_t> rgba(renderer.frame_bytes());
-  renderer.render(frame, posed, rgba);
-  render::write_png(output, options.width, options.height, rgba, true);
+  FrameDrawer drawer(avatar, animation, options);
+  render::write_png(output, options.width, options.height, drawer.draw(frame_at(animation, seconds)),
+                    true);
+}
+
+void render_word_sheet(const Performance& performance, const avatar::Avatar& avatar,
+                       const avatar::AvatarAnimation& animation,
+                       const render::RenderOptions& options, int columns,
+                       const std::filesystem::path& output) {
+  render::check(options);
+  if (animation.frames < 1) fail("{}: the animation has no frames", output.string());
+  std::vector<const TimedSemanticTag*> tags;
+  for (const TimedSemanticTag& tag : performance.analysis.semantic)
+    if (tag.timed) tags.push_back(&tag);
+  if (tags.empty()) fail("{}: the speech has no semantic words to show", output.string());
+  std::vector<std::string> labels;
+  for (const TimedSemanticTag* tag : tags)
+    labels.push_back(fmt::format("{} ({}, {:.1f} s)", tag->word, text::to_string(tag->tag.kind),
+                                 tag->stroke));
+  render::ContactSheet sheet(options.width, options.height,
+                             std::min(columns, static_cast<int>(tags.size())), labels);
+  FrameDrawer drawer(avatar, animation, options);
+  for (std::size_t i = 0; i < tags.size(); ++i)
+    sheet.place(static_cast<int>(i), drawer.draw(frame_at(animation, tags[i]->stroke)),
+                options.width, options.height, 0, 0);
+  const render::Image& image = sheet.image();
+  render::write_png(output, image.width, image.height, image.rgba, false);
 }
 
 }  // namespace orate::pipeline

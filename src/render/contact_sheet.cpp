@@ -27,6 +27,13 @@ std::string lower(std::string_view s) {
 
 constexpr int kLabelHeight = 22;  // the strip under each tile
 
+bool has_target(const avatar::Avatar& avatar, const std::string& name) {
+  for (const avatar::Mesh& mesh : avatar.meshes)
+    for (const std::string& target : mesh.target_names)
+      if (lower(target) == lower(name)) return true;
+  return false;
+}
+
 // Draws `text` in dark grey into the RGBA image at (x, y), stb_easy_font's quads scaled up
 // `scale` times.
 void draw_text(Image& image, int x, int y, const std::string& text, int scale) {
@@ -55,12 +62,43 @@ int text_width(const std::string& text) {
 
 }  // namespace
 
+ContactSheet::ContactSheet(int tile_width, int tile_height, int columns,
+                           std::vector<std::string> labels)
+    : tile_width_(tile_width), tile_height_(tile_height), columns_(columns), labels_(std::move(labels)) {
+  if (tile_width < 16 || tile_width > 4096 || tile_height < 16 || tile_height > 4096)
+    fail("contact sheet: tiles of {}x{} pixels are outside [16, 4096]", tile_width, tile_height);
+  const int tiles = static_cast<int>(labels_.size());
+  if (tiles == 0) fail("contact sheet: nothing to show");
+  if (columns < 1 || columns > tiles)
+    fail("contact sheet: {} columns is outside [1, {}]", columns, tiles);
+  int longest = 0;
+  for (const std::string& label : labels_) longest = std::max(longest, text_width(label));
+  scale_ = 2 * longest <= tile_width - 4 ? 2 : 1;
+  const int rows = (tiles + columns - 1) / columns;
+  image_.width = columns * tile_width;
+  image_.height = rows * (tile_height + kLabelHeight);
+  image_.rgba.assign(u(image_.width * image_.height * 4), 255);
+}
+
+void ContactSheet::place(int index, std::span<const std::uint8_t> frame, int frame_width,
+                         int frame_height, int left, int top) {
+  left = std::clamp(left, 0, std::max(0, frame_width - tile_width_));
+  top = std::clamp(top, 0, std::max(0, frame_height - tile_height_));
+  const int width = std::min(tile_width_, frame_width), height = std::min(tile_height_, frame_height);
+  const int x0 = (index % columns_) * tile_width_;
+  const int y0 = (index / columns_) * (tile_height_ + kLabelHeight);
+  for (int y = 0; y < height; ++y)
+    std::copy_n(&frame[u(((frame_height - 1 - (top + y)) * frame_width + left) * 4)], width * 4,
+                &image_.rgba[u(((y0 + y) * image_.width + x0) * 4)]);
+  const std::string& label = labels_[u(index)];
+  draw_text(image_, x0 + std::max(2, (tile_width_ - scale_ * text_width(label)) / 2),
+            y0 + tile_height_ + (scale_ == 2 ? 4 : 8), label, scale_);
+}
+
 Image blendshape_sheet(const avatar::Avatar& avatar, const SheetOptions& options) {
   if (options.tile < 64 || options.tile > 1024)
     fail("contact sheet: tile size {} is outside [64, 1024]", options.tile);
   const int tiles = face::kBlendShapeCount + 1;
-  if (options.columns < 1 || options.columns > tiles)
-    fail("contact sheet: {} columns is outside [1, {}]", options.columns, tiles);
   // Each tile is the middle of a frame twice its size, centred on the face in the face shot.
   const int zoom = options.shot == Shot::face ? 2 : 1;
   RenderOptions render;
@@ -68,13 +106,6 @@ Image blendshape_sheet(const avatar::Avatar& avatar, const SheetOptions& options
   render.shot = options.shot;
   render.floor = false;
   AvatarRenderer renderer(avatar, render);
-
-  const int rows = (tiles + options.columns - 1) / options.columns;
-  const int cell_height = options.tile + kLabelHeight;
-  Image sheet;
-  sheet.width = options.columns * options.tile;
-  sheet.height = rows * cell_height;
-  sheet.rgba.assign(u(sheet.width * sheet.height * 4), 255);
 
   int left = 0, top = 0;  // of the tile in the frame
   if (zoom > 1) {
@@ -85,44 +116,30 @@ Image blendshape_sheet(const avatar::Avatar& avatar, const SheetOptions& options
                        rest.world[u(avatar.humanoid.right_eye)].translation());
     // The eyes two fifths of the way down the tile.
     const Eigen::Vector2f pixel = renderer.camera().project(centre, render.width, render.height);
-    left = std::clamp(static_cast<int>(pixel.x()) - options.tile / 2, 0, render.width - options.tile);
-    top = std::clamp(static_cast<int>(pixel.y()) - options.tile * 2 / 5, 0,
-                     render.height - options.tile);
+    left = static_cast<int>(pixel.x()) - options.tile / 2;
+    top = static_cast<int>(pixel.y()) - options.tile * 2 / 5;
   }
-  // Labels at twice the font's size when the longest fits a tile so, else at its own size.
-  int longest = 0;
-  for (int t = 0; t < face::kBlendShapeCount; ++t)
-    longest = std::max(longest, text_width(std::string(face::name(static_cast<face::BlendShape>(t)))));
-  const int scale = 2 * longest <= options.tile - 4 ? 2 : 1;
+  std::vector<std::string> labels{"rest"};
+  for (int t = 0; t < face::kBlendShapeCount; ++t) {
+    const std::string name(face::name(static_cast<face::BlendShape>(t)));
+    labels.push_back(has_target(avatar, name) ? name : name + " (missing)");
+  }
+  ContactSheet sheet(options.tile, options.tile, options.columns, labels);
   std::vector<std::uint8_t> rgba(renderer.frame_bytes());
   std::vector<avatar::PosedMesh> posed;
   for (int tile = 0; tile < tiles; ++tile) {
     avatar::AvatarFrame frame = avatar::rest_frame(avatar);
-    std::string label = "rest";
     if (tile > 0) {
-      const std::string_view name = face::name(static_cast<face::BlendShape>(tile - 1));
-      label = std::string(name);
-      bool found = false;
+      const std::string name(face::name(static_cast<face::BlendShape>(tile - 1)));
       for (std::size_t m = 0; m < avatar.meshes.size(); ++m)
         for (std::size_t t = 0; t < avatar.meshes[m].target_names.size(); ++t)
-          if (lower(avatar.meshes[m].target_names[t]) == lower(name)) {
-            frame.weights[m][t] = 1.0f;
-            found = true;
-          }
-      if (!found) label += " (missing)";
+          if (lower(avatar.meshes[m].target_names[t]) == lower(name)) frame.weights[m][t] = 1.0f;
     }
     avatar::pose_meshes(avatar, frame, posed);
     renderer.render(frame, posed, rgba);
-    const int x0 = (tile % options.columns) * options.tile;
-    const int y0 = (tile / options.columns) * cell_height;
-    // The renderer's rows come bottom first.
-    for (int y = 0; y < options.tile; ++y)
-      std::copy_n(&rgba[u(((render.height - 1 - (top + y)) * render.width + left) * 4)],
-                  options.tile * 4, &sheet.rgba[u(((y0 + y) * sheet.width + x0) * 4)]);
-    draw_text(sheet, x0 + std::max(2, (options.tile - scale * text_width(label)) / 2),
-              y0 + options.tile + (scale == 2 ? 4 : 8), label, scale);
+    sheet.place(tile, rgba, render.width, render.height, left, top);
   }
-  return sheet;
+  return sheet.image();
 }
 
 }  // namespace orate::render

@@ -27,7 +27,7 @@ small=(--width 320 --height 180)
 
 # --- the built-in avatar: made on first use (into the cache), valid glTF, a blendshape sheet
 expect_ok "say on the built-in avatar" "$orate" -q say "Hello, I have three ideas." "${small[@]}" \
-  -o builtin.mp4 -o builtin.png
+  -o builtin.mp4 -o builtin.png --sheet words.png
 [[ -f "$ORATE_CACHE_DIR/default-avatar-v1.glb" ]] && ok || bad "built-in avatar not cached"
 ffprobe -v error -show_entries stream=codec_type,width,height -of csv=p=0 builtin.mp4 >probe.txt 2>&1
 grep -q "video,320,180" probe.txt && grep -q "^audio" probe.txt && ok || bad "builtin.mp4: $(cat probe.txt)"
@@ -49,13 +49,23 @@ b = open("sheet.png", "rb").read()
 w, h = struct.unpack(">II", b[16:24])
 assert (w, h) == (53 * 64, 64 + 22), (w, h)
 PY
+# The word sheet: one 480x270 tile a timed semantic word (Hello, I, three), labelled.
+python3 - <<'PY' || bad "words.png is not 3 tiles of 480x270"
+import struct
+b = open("words.png", "rb").read(24)
+assert struct.unpack(">II", b[16:24]) == (3 * 480, 270 + 22), struct.unpack(">II", b[16:24])
+PY
+expect_error "sheet not a png" "x.jpg" "$orate" say "Hi." -o x.wav --sheet x.jpg
+expect_error "sheet without semantic words" "no semantic words" "$orate" say "Mm." "${small[@]}" \
+  --camera face --no-body -o x.wav --sheet x.png
+[[ ! -e x.png ]] && ok || bad "sheet without semantic words left x.png"
 expect_error "avatar generate to a txt" "x.txt" "$orate" avatar generate -o x.txt
 expect_error "avatar generate into no folder" "missing/x.glb" "$orate" avatar generate -o missing/x.glb
 [[ ! -e missing ]] && ok || bad "avatar generate left missing/"
 expect_error "avatar sheet tile size" "tile size 10" "$orate" avatar sheet --tile 10 -o s.png
 expect_error "avatar sheet camera" "unknown camera 'side'" "$orate" avatar sheet --camera side -o s.png
 [[ ! -e s.png ]] && ok || bad "avatar sheet left s.png"
-rm -f builtin.mp4 builtin.png default.glb sheet.png probe.txt
+rm -f builtin.mp4 builtin.png words.png default.glb sheet.png probe.txt x.wav
 
 if [[ ! -f "$avatar" ]]; then
   echo "SKIP: $avatar not available: no avatar rendering tests"

@@ -6,6 +6,7 @@
 //   request.frames_dir = "frames";                         // optional: every frame as PNG too
 //   orate::pipeline::render_video(performance, avatar, animation, request, "out.mp4");
 //   orate::pipeline::render_still(avatar, animation, request.render, 1.5, "still.png");
+//   orate::pipeline::render_word_sheet(performance, avatar, animation, small, 4, "words.png");
 //
 // Frame f of the video is frame f of the animation (its fps is the video's); the speech is muxed
 // in from time 0 and the video lasts as long as the longer of the two (video::Mp4Writer pads).
@@ -53,5 +54,14 @@ std::vector<render::Camera> shot_cameras(const avatar::Avatar& avatar,
 void render_still(const avatar::Avatar& avatar, const avatar::AvatarAnimation& animation,
                   const render::RenderOptions& options, double seconds,
                   const std::filesystem::path& output);
+
+// A contact sheet of the performance at its semantic words: for each timed semantic tag, the
+// frame at its stroke (a tile of `options`' size), labelled with the word and its kind, `columns`
+// a row (fewer when there are fewer tags). Throws orate::Error when the speech has no timed
+// semantic tags, or as render_still.
+void render_word_sheet(const Performance& performance, const avatar::Avatar& avatar,
+                       const avatar::AvatarAnimation& animation,
+                       const render::RenderOptions& options, int columns,
+                       const std::filesystem::path& output);
 
 }  // namespace orate::pipeline
