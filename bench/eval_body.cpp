@@ -7,7 +7,9 @@
 // 2. Semantic coverage on sentences whose gesture kinds the ZEGGS + Bandai database has.
 //
 //   build/bench/eval_body [--data DIR] [--seeds 3] [--lambda-r 1] [--temperature 0.1]
-//   build/bench/eval_body --builtin [--seeds 6]   (coverage with the built-in gesture library)
+//   build/bench/eval_body --builtin [--seeds 6]   (coverage with the built-in gesture library:
+//       issue 4's sentences and issue 8's acceptance paragraph, bench/eval_body_paragraph.txt)
+//   ... --tags   (per tag of seed 0, on stderr: covered or missed, and what played at its stroke)
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -25,7 +27,9 @@
 #include "orate/body/build.hpp"
 #include "orate/body/evaluate.hpp"
 #include "orate/core/error.hpp"
+#include "orate/core/file.hpp"
 #include "orate/core/log.hpp"
+#include "orate/core/strings.hpp"
 #include "orate/motion/bvh.hpp"
 #include "orate/motion/clip.hpp"
 #include "orate/pipeline/analyze.hpp"
@@ -38,10 +42,14 @@ using namespace orate;
 
 namespace {
 
+constexpr std::size_t kMaxParagraphBytes = std::size_t{1} << 20;
+
 struct Settings {
   fs::path data = ORATE_DATA_DIR;
   fs::path annotations = fs::path(ORATE_SOURCE_DIR) / "tests/data/motion-db/bandai.annotations.json";
   int seeds = 3;
+  bool tags = false;  // print each tag's hit or miss (seed 0)
+  fs::path paragraph = fs::path(ORATE_SOURCE_DIR) / "bench/eval_body_paragraph.txt";
   body::RetrievalOptions retrieval;
   body::SynthesisOptions synthesis;
   body::SegmentationOptions segmentation;
@@ -234,6 +242,28 @@ const std::vector<std::string> kCrowdedSentences = {
     "Yes, thank you, that is right here.",
 };
 
+// With --tags: each tag of seed 0's performance, covered or missed, with the slot playing at its
+// stroke (where the cause of a miss shows: a beat, a gesture of another kind, a stroke too far).
+void print_tags(const pipeline::Analysis& analysis, const pipeline::BodyPerformance& performance,
+                const std::vector<std::size_t>& cues, const body::SemanticCoverage& result) {
+  const auto& nodes = performance.plan.nodes;
+  for (std::size_t k = 0; k < cues.size(); ++k) {
+    const auto& cue = performance.cues[cues[k]];
+    std::string slot = "no slot";
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const auto& p = nodes[i];
+      const auto& source = performance.sources[i];
+      if (cue.stroke_time >= p.start_seconds && (cue.stroke_time < p.end_seconds || i + 1 == nodes.size()))
+        slot = fmt::format("slot {:.2f}-{:.2f} s: {}, stroke {:.2f} s ({})", p.start_seconds,
+                           p.end_seconds, source.kind ? text::to_string(*source.kind) : "beat",
+                           source.stroke, source.take);
+    }
+    std::fprintf(stderr, "  %s %-10s %-9s %6.2f s  %s\n", result.tag_covered[k] ? "hit " : "MISS",
+                 analysis.semantic.at(performance.cue_tags[cues[k]]).word.c_str(),
+                 std::string(text::to_string(cue.kind)).c_str(), cue.stroke_time, slot.c_str());
+  }
+}
+
 void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
                        const std::vector<std::string>& sentences, const char* name,
                        const char* database) {
@@ -241,13 +271,14 @@ void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
   for (const auto& node : db.nodes)
     if (node.kind) present[static_cast<std::size_t>(*node.kind)] = true;
   int tags = 0, covered = 0, other_tags = 0;
-  std::printf("\nSemantic coverage, %s sentences, %s database, %d seeds:\n\n"
-              "| sentence | tags with a gesture kind | covered (per seed) |\n|---|---|---|\n",
+  std::printf("\nSemantic coverage, %s, %s database, %d seeds:\n\n"
+              "| text | tags with a gesture kind | covered (per seed) |\n|---|---|---|\n",
               name, database, settings.seeds);
   for (const auto& sentence : sentences) {
     pipeline::AnalyzeRequest request;
     request.text = sentence;
     const auto analysis = pipeline::analyze(request);
+    if (settings.tags) std::fprintf(stderr, "%s\n", sentence.c_str());
     std::string kinds, per_seed;
     for (int seed = 0; seed < settings.seeds; ++seed) {
       pipeline::BodyOptions options;
@@ -256,12 +287,18 @@ void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
       options.retrieval.seed = static_cast<std::uint64_t>(seed);
       const auto performance = pipeline::animate_body(analysis, db, options);
       std::vector<body::SemanticCue> wanted;
-      for (const auto& cue : performance.cues)
-        if (cue.kind != text::SemanticKind::clip && present[static_cast<std::size_t>(cue.kind)])
+      std::vector<std::size_t> wanted_cues;  // their indices in performance.cues
+      for (std::size_t c = 0; c < performance.cues.size(); ++c) {
+        const auto& cue = performance.cues[c];
+        if (cue.kind != text::SemanticKind::clip && present[static_cast<std::size_t>(cue.kind)]) {
           wanted.push_back(cue);
-        else if (seed == 0)
+          wanted_cues.push_back(c);
+        } else if (seed == 0) {
           ++other_tags;
+        }
+      }
       const auto result = body::semantic_coverage(wanted, body::performed_gestures(db, performance.plan));
+      if (settings.tags && seed == 0) print_tags(analysis, performance, wanted_cues, result);
       tags += result.tags;
       covered += result.covered;
       per_seed += fmt::format("{}{}/{}", per_seed.empty() ? "" : " ", result.covered, result.tags);
@@ -301,13 +338,15 @@ int main(int argc, char** argv) {
     else if (arg == "--min-pause" && has_value) settings.retrieval.min_pause_seconds = std::atof(argv[++i]);
     else if (arg == "--temperature" && has_value) settings.retrieval.temperature = std::atof(argv[++i]);
     else if (arg == "--builtin") builtin = true;
+    else if (arg == "--tags") settings.tags = true;
+    else if (arg == "--paragraph" && has_value) settings.paragraph = argv[++i];
     else {
       std::fprintf(stderr, "usage: eval_body [--data DIR] [--seeds N] [--lambda-r X] [--lambda-s X] "
                            "[--lambda-t X] [--beat-weight X] [--level-weight X] "
                            "[--stroke-shift S] [--blend S] [--calm-seconds S] "
                            "[--pause-ramp S] [--min-pause S] [--contact-speed X] "
                            "[--contact-height X] [--min-node S] [--max-node S] "
-                           "[--temperature X] [--builtin]\n");
+                           "[--temperature X] [--builtin [--paragraph FILE]] [--tags]\n");
       return 2;
     }
   }
@@ -317,8 +356,12 @@ int main(int argc, char** argv) {
       // The built-in gesture library's database: semantic coverage only (its rhythm on the ZEGGS
       // speech is measured with orate animate + eval body, docs/benchmarks.md).
       const auto& db = pipeline::default_motion_database();
-      semantic_coverage(settings, db, kSpacedSentences, "spaced", "built-in gestures");
-      semantic_coverage(settings, db, kCrowdedSentences, "crowded", "built-in gestures");
+      semantic_coverage(settings, db, kSpacedSentences, "spaced sentences", "built-in gestures");
+      semantic_coverage(settings, db, kCrowdedSentences, "crowded sentences", "built-in gestures");
+      // Issue 8's acceptance: a paragraph dense with semantic words of many kinds, read as one.
+      semantic_coverage(settings, db,
+                        {std::string(trim_ascii(read_text_file(settings.paragraph, kMaxParagraphBytes)))},
+                        "the acceptance paragraph", "built-in gestures");
       return 0;
     }
     rhythm_half_against_half(settings);
@@ -326,8 +369,8 @@ int main(int argc, char** argv) {
     build.annotations = settings.annotations;
     build.skeleton_source = "zeggs/067_Speech_2_x_1_0.bvh";
     const auto db = body::build_motion_database(settings.data / "mocap", build);
-    semantic_coverage(settings, db, kSpacedSentences, "spaced", "ZEGGS + Bandai");
-    semantic_coverage(settings, db, kCrowdedSentences, "crowded", "ZEGGS + Bandai");
+    semantic_coverage(settings, db, kSpacedSentences, "spaced sentences", "ZEGGS + Bandai");
+    semantic_coverage(settings, db, kCrowdedSentences, "crowded sentences", "ZEGGS + Bandai");
   } catch (const Error& e) {
     std::fprintf(stderr, "eval_body: %s\n", e.what());
     return 1;

@@ -130,7 +130,7 @@ GestureLibrary parse_gesture_library(std::string_view json_text, std::string_vie
   }
   const std::string where(source);
   if (!root.is_object()) fail("{}: a gesture library must be a JSON object", where);
-  only_fields(root, {"format", "version", "rest", "gestures"}, where);
+  only_fields(root, {"format", "version", "rest", "gestures", "brisk"}, where);
   if (root.value("format", std::string()) != kGestureFormat)
     fail("{}: not an orate gesture library (\"format\": \"{}\" expected)", where, kGestureFormat);
   if (root.value("version", 0) != kGestureVersion)
@@ -145,6 +145,15 @@ GestureLibrary parse_gesture_library(std::string_view json_text, std::string_vie
     only_fields(*rest, {"left", "right"}, where + ": rest");
     if (rest->contains("left")) library.rest_left = hand_from((*rest)["left"], where + ": rest: left");
     if (rest->contains("right")) library.rest_right = hand_from((*rest)["right"], where + ": rest: right");
+  }
+  if (const auto brisk = root.find("brisk"); brisk != root.end()) {
+    const std::string brisk_where = where + ": brisk";
+    if (!brisk->is_object()) fail("{} must be an object", brisk_where);
+    only_fields(*brisk, {"movement", "hold", "amplitude"}, brisk_where);
+    const BriskForm defaults;
+    library.brisk = BriskForm{number_field(*brisk, "movement", defaults.movement, 0.3, 1.0, brisk_where),
+                              number_field(*brisk, "hold", defaults.hold, 0.1, 1.0, brisk_where),
+                              number_field(*brisk, "amplitude", defaults.amplitude, 0.5, 1.0, brisk_where)};
   }
   const auto gestures = root.find("gestures");
   if (gestures == root.end() || !gestures->is_array() || gestures->empty())

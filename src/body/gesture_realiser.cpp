@@ -37,6 +37,12 @@ constexpr double kSwayShare = 0.02;
 constexpr double kSpringHz = 3.5;
 constexpr double kSpringDamping = 0.55;
 constexpr double kKneeSlackShare = 0.012;
+// A semantic take's segment (its database node) reaches this far into the rest before the
+// preparation and after the retraction: 4 of the 5 frames (at 30 fps) that the database compares
+// at a transition are then at rest, so the graph joins gestures where the hands rest, cheaply and
+// smoothly (cut at the preparation and retraction, most gestures had only the two entries kept
+// for every node, and joins into quick preparations reached 2.3x the in-clip jerk).
+constexpr double kSegmentMarginSeconds = 0.13;
 
 // Minimum-jerk progress: zero velocity and acceleration at both ends.
 double min_jerk(double t) {
@@ -195,14 +201,20 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
   if (!(options.fps > 0.0 && options.fps <= 240.0)) fail("realise: fps {} is out of range", options.fps);
   if (!(options.lead_in >= 0.0 && options.lead_in <= 5.0) || !(options.tail >= 0.0 && options.tail <= 5.0))
     fail("realise: lead-in and tail must be in [0, 5] s");
+  if (options.brisk && !library.brisk)
+    fail("realise: gesture '{}': the library has no brisk form", gesture.name);
   std::mt19937_64 random(options.seed * 0x9E3779B97F4A7C15ull + 1);
   std::uniform_real_distribution<double> amplitude_draw(0.85, 1.15), tempo_draw(0.9, 1.1);
-  const double amplitude = options.vary ? amplitude_draw(random) : 1.0;
+  const double amplitude =
+      (options.vary ? amplitude_draw(random) : 1.0) * (options.brisk ? library.brisk->amplitude : 1.0);
   std::vector<double> starts, ends;
   double t = options.lead_in;
   for (const GesturePhase& phase : gesture.phases) {
     starts.push_back(t);
-    t += phase.seconds * (options.vary ? tempo_draw(random) : 1.0);
+    const double brisk = !options.brisk ? 1.0
+                         : phase.kind == PhaseKind::hold ? library.brisk->hold
+                                                         : library.brisk->movement;
+    t += phase.seconds * brisk * (options.vary ? tempo_draw(random) : 1.0);
     ends.push_back(t);
   }
   RealisedGesture out;
@@ -335,29 +347,37 @@ std::vector<std::filesystem::path> write_gesture_takes(const GestureLibrary& lib
   const motion::BoneMap bones = motion::map_bones(skeleton);
   const GestureSpace space(skeleton, bones);
   std::vector<std::filesystem::path> written;
-  for (std::size_t g = 0; g < library.gestures.size(); ++g)
-    for (int v = 0; v < options.variants; ++v) {
-      const Gesture& gesture = library.gestures[g];
-      RealiseOptions realise_options;
-      realise_options.seed = options.seed * 1000003u + g * 101u + static_cast<std::uint64_t>(v);
-      realise_options.mirror = gesture.mirrorable && v % 2 == 1;
-      realise_options.fps = options.fps;
-      const RealisedGesture take = realise(space, library, gesture, realise_options);
-      const std::string stem = fmt::format("{}_{}", gesture.name, v + 1);
-      const std::filesystem::path bvh = directory / (stem + ".bvh");
-      motion::write_bvh(bvh, motion::change_length_unit(take.clip, 100.0));
-      nlohmann::ordered_json note = {{"format", kAnnotationFormat},
-                                     {"version", kAnnotationVersion},
-                                     {"style", {"orate-gestures", gesture.kind ? "semantic" : "beat"}},
-                                     {"segments", nlohmann::json::array()}};
-      if (gesture.kind)
-        note["segments"].push_back({{"kind", text::to_string(*gesture.kind)},
-                                    {"start", take.start},
-                                    {"end", take.end},
-                                    {"stroke", take.stroke}});
-      write_text_file(directory / (stem + ".json"), note.dump(2) + "\n");
-      written.push_back(bvh);
+  for (std::size_t g = 0; g < library.gestures.size(); ++g) {
+    const Gesture& gesture = library.gestures[g];
+    for (const bool brisk : {false, true}) {
+      if (brisk && !(library.brisk && gesture.kind)) continue;
+      for (int v = 0; v < options.variants; ++v) {
+        RealiseOptions realise_options;
+        // Brisk takes draw their own variation (seeds past any normal take's).
+        realise_options.seed = options.seed * 1000003u + g * 101u + static_cast<std::uint64_t>(v) +
+                               (brisk ? 50u : 0u);
+        realise_options.mirror = gesture.mirrorable && v % 2 == 1;
+        realise_options.fps = options.fps;
+        realise_options.brisk = brisk;
+        const RealisedGesture take = realise(space, library, gesture, realise_options);
+        const std::string stem = fmt::format("{}{}_{}", gesture.name, brisk ? "_brisk" : "", v + 1);
+        const std::filesystem::path bvh = directory / (stem + ".bvh");
+        motion::write_bvh(bvh, motion::change_length_unit(take.clip, 100.0));
+        nlohmann::ordered_json note = {{"format", kAnnotationFormat},
+                                       {"version", kAnnotationVersion},
+                                       {"style", {"orate-gestures", gesture.kind ? "semantic" : "beat"}},
+                                       {"segments", nlohmann::json::array()}};
+        const double end = std::min(take.clip.duration(), take.end + kSegmentMarginSeconds);
+        if (gesture.kind)
+          note["segments"].push_back({{"kind", text::to_string(*gesture.kind)},
+                                      {"start", std::max(0.0, take.start - kSegmentMarginSeconds)},
+                                      {"end", end},
+                                      {"stroke", take.stroke}});
+        write_text_file(directory / (stem + ".json"), note.dump(2) + "\n");
+        written.push_back(bvh);
+      }
     }
+  }
   return written;
 }
 

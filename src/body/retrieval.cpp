@@ -28,6 +28,8 @@ constexpr int kOnsetKernelResolution = 4;
 constexpr double kPeakHalfWindowSeconds = 0.1;
 constexpr double kPeakProminence = 0.3;
 constexpr double kPeakSmoothingSeconds = 0.1;
+// An envelope-bin stamp that no slot start matches (first slots may start at negative frames).
+constexpr int kNoStamp = std::numeric_limits<int>::min();
 
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
 
@@ -44,6 +46,7 @@ void check_options(const RetrievalOptions& o) {
   check_option("retrieval", "max_stroke_shift_seconds", o.max_stroke_shift_seconds, 0.0, 0.5);
   check_option("retrieval", "beat_sigma_seconds", o.beat_sigma_seconds, 0.0, 1.0, true);
   check_option("retrieval", "min_pause_seconds", o.min_pause_seconds, 0.0, 10.0);
+  check_option("retrieval", "max_lead_seconds", o.max_lead_seconds, 0.0, 2.0);
   check_option("retrieval", "stroke_tolerance_seconds", o.stroke_tolerance_seconds, 0.0, 10.0,
                true);
 }
@@ -120,6 +123,27 @@ double centre(std::array<double, kBins>& bins, double& mean) {
   return std::sqrt(norm);
 }
 
+// The pauses less each gesture's way to its stroke (from the start of a slot that performs a
+// cue to the stroke; each piece left at least `shortest` long): a gesture prepared in the silence
+// before its word is meant motion, not idle (calmed, its preparation would lag and the resume
+// jerk into its stroke). `strokes` holds each node's stroke time.
+std::vector<Pause> outside_preparations(const std::vector<Pause>& pauses,
+                                        const std::vector<PlannedNode>& nodes,
+                                        const std::vector<double>& strokes, double shortest) {
+  std::vector<Pause> out;
+  for (const Pause& pause : pauses) {
+    double start = pause.start_seconds;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const PlannedNode& p = nodes[i];
+      if (!p.cue || strokes[i] <= start || p.start_seconds >= pause.end_seconds) continue;
+      if (p.start_seconds - start >= shortest) out.push_back({start, p.start_seconds});
+      start = strokes[i];
+    }
+    if (pause.end_seconds - start >= shortest) out.push_back({start, pause.end_seconds});
+  }
+  return out;
+}
+
 struct Cue {
   double time = 0.0;  // seconds
   std::optional<text::SemanticKind> kind;  // nullopt: falls back to a beat node
@@ -141,6 +165,7 @@ class Search {
     speech_frames_ = std::max(1, static_cast<int>(std::lround(input.duration_seconds * fps_)));
     duration_ = input.duration_seconds;
     sigma_ = db.report.sigma > 0.0 ? db.report.sigma : 1.0;
+    lead_frames_ = static_cast<int>(std::lround(options.max_lead_seconds * fps_));
     prepare_lengths();
     prepare_envelope(input.onset_envelope);
     prepare_onsets(input.onsets);
@@ -184,8 +209,10 @@ class Search {
     return q <= stroke ? start + (anchor - start) * q / stroke
                        : anchor + (end - anchor) * (q - stroke) / (frames - stroke);
   }
-  // Stroke alignment kernel at speech frame `frame` (fractional), in [0, 1].
+  // Stroke alignment kernel at speech frame `frame` (fractional), in [0, 1]; 0 before the
+  // speech (a first slot's lead).
   double onset_kernel(double frame) const {
+    if (frame < 0.0) return 0.0;
     const double x = frame * kOnsetKernelResolution;
     const auto i = static_cast<std::size_t>(std::clamp(std::lround(x), 0l, static_cast<long>(onset_kernel_.size()) - 1));
     return onset_kernel_[i];
@@ -210,6 +237,7 @@ class Search {
   const RetrievalOptions& options_;
   double fps_ = 30.0, duration_ = 0.0, sigma_ = 1.0;
   int node_count_ = 0, speech_frames_ = 0, max_length_ = 0;
+  int lead_frames_ = 0;  // how far before the speech the first slot may start
   std::vector<std::vector<int>> lengths_;  // per node: slot lengths in frames
   std::vector<double> envelope_, envelope_cum_;
   double silence_level_ = 0.0;
@@ -285,7 +313,7 @@ void Search::prepare_envelope(const std::vector<float>& envelope) {
       ++sounding_frames;
     }
   envelope_level_ = sounding_frames > 0 && sounding > 0.0 ? sounding / sounding_frames : 1.0;
-  envelope_stamp_.assign(u(max_length_ + 1), -1);
+  envelope_stamp_.assign(u(max_length_ + 1), kNoStamp);
   envelope_bins_.resize(u(max_length_ + 1));
   envelope_norm_.assign(u(max_length_ + 1), 0.0);
   envelope_mean_.assign(u(max_length_ + 1), 0.0);
@@ -398,28 +426,57 @@ SlotCost Search::slot_cost(int node, int start, int length) {
   // Cues whose stroke lies in [start, end) (the last slot also takes a cue at the very end).
   const double begin_time = start / fps_;
   const double end_time = end >= speech_frames_ ? std::numeric_limits<double>::infinity() : end / fps_;
-  auto it = std::lower_bound(cues_.begin(), cues_.end(), begin_time,
-                             [](const Cue& c, double t) { return c.time < t; });
-  bool has_cue = false, matched = false;
-  double best_mismatch = std::numeric_limits<double>::infinity();
+  const auto first = std::lower_bound(cues_.begin(), cues_.end(), begin_time,
+                                      [](const Cue& c, double t) { return c.time < t; });
+  auto last = first;
+  while (last != cues_.end() && last->time < end_time) ++last;
+  const bool has_cue = first != last;
+  // The node strokes once: anchored on the cue of its kind that leaves the least cost, every cue
+  // of its kind then costs its stroke's mismatch, or kMissedCueCost when further off than the
+  // tolerance or after the speech's end (that stroke does not perform its word).
+  const double tolerance = options_.stroke_tolerance_seconds;
   const bool anchors = options_.max_stroke_shift_seconds > 0.0;
-  for (; it != cues_.end() && it->time < end_time; ++it) {
-    has_cue = true;
-    if (it->kind == n.kind) {
-      // The stroke moved onto the cue as far as the anchor allows.
-      const double stroke = anchors ? anchored_stroke(n, start, length, it->time * fps_)
-                                    : start + n.stroke_frame * static_cast<double>(length) / n.frame_count();
-      const double mismatch = std::abs(stroke / fps_ - it->time);
-      cost.semantic += mismatch / options_.stroke_tolerance_seconds;
-      matched = true;
-      if (mismatch < best_mismatch) {
-        best_mismatch = mismatch;
-        cost.cue = it->index;
-        if (anchors) cost.anchor = stroke;
+  const auto mismatch = [&](double stroke, const Cue& cue) {
+    const double seconds = std::abs(stroke / fps_ - cue.time);
+    return stroke < speech_frames_ && seconds <= tolerance + kCueSlackSeconds
+               ? std::optional(seconds)
+               : std::nullopt;
+  };
+  double best = std::numeric_limits<double>::infinity(), best_stroke = 0.0;
+  for (auto it = first; it != last; ++it) {
+    if (it->kind != n.kind) {
+      // A gesture asked for and not performed; a fallback (beat) cue in a semantic gesture's
+      // slot costs nothing: the gesture carries the beat.
+      if (it->kind) cost.semantic += kMissedCueCost;
+      continue;
+    }
+    // The stroke moved onto this cue as far as the anchor allows.
+    const double stroke = anchors ? anchored_stroke(n, start, length, it->time * fps_)
+                                  : start + n.stroke_frame * static_cast<double>(length) / n.frame_count();
+    double total = 0.0;
+    for (auto other = first; other != last; ++other)
+      if (other->kind == n.kind) {
+        const auto off = mismatch(stroke, *other);
+        total += off ? *off / tolerance : kMissedCueCost;
       }
-    } else if (it->kind) {
-      cost.semantic += kMissedCueCost;  // a gesture asked for and not performed
-    }  // a fallback (beat) cue in a semantic gesture's slot: the gesture carries the beat
+    if (total < best) {
+      best = total;
+      best_stroke = stroke;
+    }
+  }
+  // The cue the node performs: the nearest to its stroke within the tolerance.
+  bool matched = false;
+  if (std::isfinite(best)) {
+    cost.semantic += best;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (auto it = first; it != last; ++it) {
+      const auto off = it->kind == n.kind ? mismatch(best_stroke, *it) : std::nullopt;
+      if (!off || *off >= nearest) continue;
+      nearest = *off;
+      matched = true;
+      cost.cue = it->index;
+      if (anchors) cost.anchor = best_stroke;
+    }
   }
   if (n.kind && !matched) cost.semantic += kUnrequestedGestureCost;
   if (has_cue) return cost;
@@ -510,17 +567,22 @@ RetrievalPlan Search::run() {
       }
     }
     if (!any) continue;
+    // The first slot may start before the speech (by up to lead_frames_): its node is picked up
+    // mid-way, so a first word's gesture can be prepared before the word is spoken.
+    const int leads = s == 0 ? lead_frames_ : 0;
     for (int n = 0; n < N; ++n) {
       if (enter[u(n)] == kInfinity) continue;
-      for (const int length : lengths_[u(n)]) {
-        double c = enter[u(n)] + weighted(slot_cost(n, s, length), s, length);
-        if (noisy) c -= options_.temperature * gumbel(table, seed_hash, n, s, length);
-        const std::size_t slot = at(s + length, n);
-        if (static_cast<float>(c) < best[slot]) {
-          best[slot] = static_cast<float>(c);
-          best_length[slot] = length;
+      for (const int length : lengths_[u(n)])
+        for (int lead = 0; lead <= leads && lead < length; ++lead) {
+          const int start = s - lead;
+          double c = enter[u(n)] + weighted(slot_cost(n, start, length), start, length);
+          if (noisy) c -= options_.temperature * gumbel(table, seed_hash, n, start, length);
+          const std::size_t slot = at(start + length, n);
+          if (static_cast<float>(c) < best[slot]) {
+            best[slot] = static_cast<float>(c);
+            best_length[slot] = length;
+          }
         }
-      }
     }
   }
 
@@ -544,7 +606,7 @@ RetrievalPlan Search::run() {
     const int start = end - length;
     const int from = start > 0 ? enter_from[at(start, node)] : -1;
     steps.push_back({node, start, length, from});
-    if (start == 0) break;
+    if (start <= 0) break;  // the first slot (which may start before the speech)
     end = start;
     node = from;
   }
@@ -555,7 +617,6 @@ RetrievalPlan Search::run() {
   for (const Cue& c : cues_)
     if (!c.kind) plan.fallback_cues.push_back(c.index);
   std::sort(plan.fallback_cues.begin(), plan.fallback_cues.end());
-  plan.pauses = pauses();
   for (const Step& step : steps) {
     const int frames = db_.nodes[u(step.node)].frame_count();
     PlannedNode p;
@@ -564,21 +625,27 @@ RetrievalPlan Search::run() {
     const int slot_end = step.start + step.length;
     p.end_seconds = slot_end >= T ? duration_ : slot_end / fps_;
     p.warp = static_cast<double>(step.length) / frames;
-    p.node_frames = slot_end <= T ? frames
-                                  : std::clamp(static_cast<int>(std::lround(
-                                                   frames * static_cast<double>(T - step.start) / step.length)),
-                                               1, frames);
     // Recompute the (noise-free) costs of the chosen slot.
-    std::fill(envelope_stamp_.begin(), envelope_stamp_.end(), -1);
+    std::fill(envelope_stamp_.begin(), envelope_stamp_.end(), kNoStamp);
     const SlotCost cost = slot_cost(step.node, step.start, step.length);
     p.semantic_cost = cost.semantic;
     p.rhythm_cost = cost.rhythm;
     p.cue = cost.cue;
     if (cost.anchor) p.stroke_seconds = *cost.anchor / fps_;
+    // A last node running past the speech plays up to the node frame at its end (following the
+    // stroke anchor).
+    p.node_frames = slot_end <= T ? frames
+                                  : std::clamp(static_cast<int>(std::lround(
+                                                   node_time_at(db_, p, T / fps_) * fps_)),
+                                               1, frames);
     p.transition_cost = step.from >= 0 ? edge_cost(step.from, step.node) : 0.0;
     plan.total_cost += options_.lambda_t * p.transition_cost + weighted(cost, step.start, step.length);
     plan.nodes.push_back(p);
   }
+  std::vector<double> strokes;
+  for (const PlannedNode& p : plan.nodes)
+    strokes.push_back(planned_time(db_, p, db_.nodes[u(p.node)].stroke_frame));
+  plan.pauses = outside_preparations(pauses(), plan.nodes, strokes, options_.min_pause_seconds);
   return plan;
 }
 

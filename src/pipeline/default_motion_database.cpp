@@ -23,9 +23,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The graph's edge threshold (leg lengths, RMS over the transition window): a join of a few
+// centimetres. Not a percentile of the costs: the gestures' joins at rest cost almost nothing, so
+// the 10th percentile (0.004) would call every other join rough and the search would keep to
+// long takes, off the speech's rhythm (docs/benchmarks.md, "Built-in gestures").
+constexpr double kEdgeSigma = 0.03;
 // FNV-1a: a cache key that changes with the library; kCacheVersion changes when the way the
 // database is made does (the realiser, the build options): bump it with such a change.
-constexpr int kCacheVersion = 3;
+constexpr int kCacheVersion = 4;
 std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t hash = 1469598103934665603ull;
   for (unsigned char c : bytes) hash = (hash ^ c) * 1099511628211ull;
@@ -56,6 +61,7 @@ body::MotionDatabase build_gesture_database(std::string_view library_json, std::
   body::write_gesture_takes(library, dir);
   body::BuildOptions build;
   build.graph.connect_components = true;
+  build.graph.sigma = kEdgeSigma;
   return body::build_motion_database(dir, build);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "orate/body/gesture_library.hpp"
 #include "orate/body/annotation.hpp"
@@ -42,6 +43,13 @@ constexpr const char* kLibrary = R"({
   ]})";
 
 GestureLibrary library() { return parse_gesture_library(kLibrary, "test.json"); }
+
+// The test library with a brisk form for its semantic gestures.
+GestureLibrary brisk_library() {
+  std::string text = kLibrary;
+  text.insert(text.rfind('}'), R"(, "brisk": {"movement": 0.6, "hold": 0.35, "amplitude": 0.8})");
+  return parse_gesture_library(text, "test.json");
+}
 
 std::string error_for(const std::string& edit_from, const std::string& edit_to) {
   std::string text = kLibrary;
@@ -93,6 +101,23 @@ struct Rig {
   }
 };
 
+TEST(GestureLibrary, ReadsTheBriskForm) {
+  EXPECT_FALSE(library().brisk);
+  const GestureLibrary lib = brisk_library();
+  ASSERT_TRUE(lib.brisk);
+  EXPECT_DOUBLE_EQ(lib.brisk->movement, 0.6);
+  EXPECT_DOUBLE_EQ(lib.brisk->hold, 0.35);
+  EXPECT_DOUBLE_EQ(lib.brisk->amplitude, 0.8);
+  const auto brisk_error = [](const std::string& brisk) {
+    std::string text = kLibrary;
+    text.insert(text.rfind('}'), ", \"brisk\": " + brisk);
+    return test::error_of([&] { parse_gesture_library(text, "test.json"); });
+  };
+  EXPECT_NE(brisk_error(R"({"movement": 0.1})").find("test.json: brisk: field 'movement' is 0.1"), std::string::npos);
+  EXPECT_NE(brisk_error(R"({"speed": 2})").find("brisk: unknown field 'speed'"), std::string::npos);
+  EXPECT_NE(brisk_error("true").find("brisk must be an object"), std::string::npos);
+}
+
 TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
   const Rig rig;
   const GestureLibrary lib = library();
@@ -119,6 +144,29 @@ TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
   // The other hand stays at rest.
   const Vec3 left_rest = rig.space.wrist_position(Side::left, lib.rest_left.wrist);
   EXPECT_LT((rig.at(take.clip, stroke_frame, Bone::left_hand) - left_rest).norm(), 1e-6);
+}
+
+TEST(Realise, BriskFormIsQuickerAndSmaller) {
+  const Rig rig;
+  const GestureLibrary lib = brisk_library();
+  const RealiseOptions plain{.vary = false, .breathe = false, .sway = false};
+  RealiseOptions quick = plain;
+  quick.brisk = true;
+  const RealisedGesture normal = realise(rig.space, lib, lib.gestures[0], plain);
+  const RealisedGesture brisk = realise(rig.space, lib, lib.gestures[0], quick);
+  // Preparation 0.35 and stroke 0.2 s at 0.6, the hold's 0.4 s at 0.35, the retraction at 0.6.
+  EXPECT_NEAR(brisk.start, 0.3, 1e-9);
+  EXPECT_NEAR(brisk.stroke, 0.3 + 0.6 * 0.55, 1e-9);
+  EXPECT_NEAR(brisk.end, 0.3 + 0.6 * 1.05 + 0.35 * 0.4, 1e-9);
+  // At the hold's end the wrist lies 0.8 as far from rest.
+  const Vec3 rest = rig.space.wrist_position(Side::right, lib.rest_right.wrist);
+  const auto held = [&](const RealisedGesture& take, double hold_end) {
+    const int frame = static_cast<int>(std::lround(hold_end * take.clip.frame_rate));
+    return (rig.at(take.clip, frame, Bone::right_hand) - rest).norm();
+  };
+  EXPECT_NEAR(held(brisk, 0.3 + 0.6 * 0.55 + 0.35 * 0.4) / held(normal, 1.25), 0.8, 0.02);
+  EXPECT_NE(test::error_of([&] { realise(rig.space, library(), lib.gestures[0], quick); })
+                .find("the library has no brisk form"), std::string::npos);
 }
 
 TEST(Realise, MovesSmoothly) {
@@ -294,6 +342,11 @@ TEST(GestureTakes, BuildAMotionDatabaseWithTheirKinds) {
   EXPECT_EQ(note->segments[0].kind, text::SemanticKind::stop);
   ASSERT_TRUE(note->segments[0].stroke);
   EXPECT_GT(*note->segments[0].stroke, *note->segments[0].start);
+  // The segment reaches 0.13 s into the rest on either side of the gesture (after the 0.3 s
+  // lead-in), so the database joins gestures where the hands rest.
+  ASSERT_TRUE(note->segments[0].start && note->segments[0].end);
+  EXPECT_NEAR(*note->segments[0].start, 0.3 - 0.13, 1e-9);
+  EXPECT_LT(*note->segments[0].end, take.duration());
   const auto beat = read_sidecar(dir / "beat_small_2.json");
   ASSERT_TRUE(beat);
   EXPECT_TRUE(beat->segments.empty());
@@ -332,6 +385,21 @@ TEST(GestureTakes, BuildAMotionDatabaseWithTheirKinds) {
             at_peak[static_cast<std::size_t>(bones.require(Bone::left_hand))].position.y() + 20.0);
 }
 
+TEST(GestureTakes, SemanticGesturesComeInTheirBriskFormToo) {
+  const auto dir = test::temp_dir("gesture_takes_brisk");
+  const auto written = write_gesture_takes(brisk_library(), dir, {.variants = 1});
+  std::vector<std::string> names;
+  for (const auto& path : written) names.push_back(path.filename().string());
+  EXPECT_EQ(names, (std::vector<std::string>{"stop_palm_1.bvh", "stop_palm_brisk_1.bvh", "yes_nod_1.bvh",
+                                             "yes_nod_brisk_1.bvh", "beat_small_1.bvh"}));
+  const auto brisk = read_sidecar(dir / "stop_palm_brisk_1.json");
+  ASSERT_TRUE(brisk);
+  ASSERT_EQ(brisk->segments.size(), 1u);
+  EXPECT_EQ(brisk->segments[0].kind, text::SemanticKind::stop);
+  EXPECT_LT(motion::read_bvh(dir / "stop_palm_brisk_1.bvh").duration(),
+            motion::read_bvh(dir / "stop_palm_1.bvh").duration() - 0.4);
+}
+
 TEST(BuiltInLibrary, CoversEveryKindTwiceWithBeatsAndIdle) {
   const GestureLibrary lib = load_gesture_library(ORATE_GESTURE_LIBRARY);
   std::map<text::SemanticKind, int> kinds;
@@ -351,6 +419,7 @@ TEST(BuiltInLibrary, CoversEveryKindTwiceWithBeatsAndIdle) {
   for (int k = 0; k < static_cast<int>(text::SemanticKind::clip); ++k)
     EXPECT_GE(kinds[static_cast<text::SemanticKind>(k)], 2) << text::to_string(static_cast<text::SemanticKind>(k));
   EXPECT_GE(beats, 30);
+  EXPECT_TRUE(lib.brisk);  // quick forms for words that come close together
   // Two variants of each idle take: several minutes of rest motion.
   EXPECT_GE(2.0 * idle_seconds, 150.0);
 }

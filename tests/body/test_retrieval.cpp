@@ -1,6 +1,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -26,11 +27,14 @@ bool has_edge(const MotionDatabase& db, int from, int to) {
   return false;
 }
 
-// The plan covers [0, duration] contiguously, follows graph edges and keeps the warp bounds.
+// The plan covers [0, duration] contiguously (its first node may start up to max_lead_seconds
+// before the speech), follows graph edges and keeps the warp bounds.
 void expect_valid(const MotionDatabase& db, const RetrievalPlan& plan, double duration,
                   const RetrievalOptions& options = {}) {
   ASSERT_FALSE(plan.nodes.empty());
-  EXPECT_NEAR(plan.nodes.front().start_seconds, 0.0, kTimeTolerance);
+  EXPECT_LE(plan.nodes.front().start_seconds, kTimeTolerance);
+  EXPECT_GE(plan.nodes.front().start_seconds, -options.max_lead_seconds - kTimeTolerance);
+  EXPECT_GT(plan.nodes.front().end_seconds, 0.0);
   EXPECT_NEAR(plan.nodes.back().end_seconds, duration, kTimeTolerance);
   EXPECT_DOUBLE_EQ(plan.duration_seconds, duration);
   EXPECT_TRUE(std::isfinite(plan.total_cost));
@@ -111,6 +115,78 @@ TEST_F(Retrieval, SemanticCueGetsItsKindWithTheStrokeOnTime) {
   }
 }
 
+TEST_F(Retrieval, FirstWordsGestureIsUnderWayBeforeTheSpeech) {
+  // The tiny database's thanks gesture strokes 0.56 s into its node (at least 0.37 s at the
+  // fastest warp and anchor): a first word at 0.02 s needs the node begun before the speech.
+  RetrievalInput input = speech(6.0);
+  input.cues = {{text::SemanticKind::thanks, 0.02, 0, 1}};
+  const RetrievalPlan plan = retrieve_motion(*db_, input);
+  expect_valid(*db_, plan, 6.0);
+  const PlannedNode& first = plan.nodes.front();
+  EXPECT_LT(first.start_seconds, 0.0);
+  EXPECT_EQ(first.cue, std::optional<std::size_t>(0));
+  EXPECT_NEAR(stroke_seconds(*db_, first), 0.02, kSemanticStrokeTolerance);
+  // Without the lead the plan starts with the speech and the word goes without its gesture.
+  RetrievalOptions options;
+  options.max_lead_seconds = 0.0;
+  const RetrievalPlan late = retrieve_motion(*db_, input, options);
+  expect_valid(*db_, late, 6.0, options);
+  EXPECT_EQ(late.nodes.front().start_seconds, 0.0);
+  for (const PlannedNode& p : late.nodes) EXPECT_FALSE(p.cue.has_value());
+  options.max_lead_seconds = 3.0;
+  EXPECT_THAT(test::error_of([&] { retrieve_motion(*db_, input, options); }),
+              HasSubstr("max_lead_seconds"));
+}
+
+TEST_F(Retrieval, ANodeStrokesOnce) {
+  // Two thanks cues 0.65-0.75 s apart: too close for two gestures (a node lasts at least 1.2 s),
+  // too far for one stroke to be within the tolerance of both. A slot that holds both performs
+  // one and misses the other (anchored on each cue in turn, both used to look performed).
+  int spanned = 0;
+  for (const double gap : {0.65, 0.7, 0.75})
+    for (std::uint64_t seed = 0; seed < 8; ++seed) {
+      RetrievalInput input = speech(6.0);
+      input.cues = {{text::SemanticKind::thanks, 3.0, 0, 1}, {text::SemanticKind::thanks, 3.0 + gap, 4, 1}};
+      RetrievalOptions options;
+      options.seed = seed;
+      options.lambda_r = 0.0;
+      const RetrievalPlan plan = retrieve_motion(*db_, input, options);
+      expect_valid(*db_, plan, 6.0, options);
+      for (const PlannedNode& p : plan.nodes) {
+        if (!(p.start_seconds <= 3.0 && 3.0 + gap < p.end_seconds)) continue;
+        if (!db_->nodes[static_cast<std::size_t>(p.node)].kind) continue;
+        ++spanned;
+        EXPECT_GE(p.semantic_cost, kMissedCueCost) << "gap " << gap << ", seed " << seed;
+        ASSERT_TRUE(p.cue.has_value());
+        EXPECT_NEAR(stroke_seconds(*db_, p), input.cues[*p.cue].stroke_time, kSemanticStrokeTolerance);
+      }
+    }
+  EXPECT_GT(spanned, 0);
+}
+
+TEST_F(Retrieval, APausePreparingAGestureIsNoPause) {
+  // Silence from 2 to 4 s and a thanks at 4.3 s: the gesture's way to its stroke is meant
+  // motion, so no pause of the plan (where synthesis calms the motion) overlaps it.
+  RetrievalInput input = speech(8.0);
+  std::fill(input.onset_envelope.begin() + 60, input.onset_envelope.begin() + 120, 0.0f);
+  input.cues = {{text::SemanticKind::thanks, 4.3, 0, 1}};
+  const RetrievalPlan plan = retrieve_motion(*db_, input);
+  expect_valid(*db_, plan, 8.0);
+  const auto gesture = std::find_if(plan.nodes.begin(), plan.nodes.end(),
+                                    [](const PlannedNode& p) { return p.cue.has_value(); });
+  ASSERT_NE(gesture, plan.nodes.end());
+  ASSERT_LT(gesture->start_seconds, 4.0);  // it prepares in the silence
+  const double stroke = stroke_seconds(*db_, *gesture);
+  for (const Pause& pause : plan.pauses)
+    EXPECT_TRUE(pause.end_seconds <= gesture->start_seconds + kTimeTolerance ||
+                pause.start_seconds >= stroke - kTimeTolerance)
+        << pause.start_seconds << "-" << pause.end_seconds << " s, gesture " << gesture->start_seconds
+        << "-" << stroke << " s";
+  // Without the cue the silence is one pause.
+  input.cues.clear();
+  EXPECT_EQ(retrieve_motion(*db_, input).pauses.size(), 1u);
+}
+
 TEST_F(Retrieval, MissingKindFallsBackToABeatGesture) {
   RetrievalInput input = speech(8.0);
   input.cues = {{text::SemanticKind::stop, 3.0, 0, 1}, {text::SemanticKind::thanks, 6.0, 4, 1}};
@@ -164,7 +240,7 @@ TEST_F(Retrieval, SpeechShorterThanAnyNodeGetsOneTrimmedNode) {
   ASSERT_EQ(plan.nodes.size(), 1u);
   const PlannedNode& p = plan.nodes.front();
   EXPECT_LT(p.node_frames, db_->nodes[static_cast<std::size_t>(p.node)].frame_count());
-  EXPECT_NEAR(p.node_frames / db_->frame_rate * p.warp, seconds, 1.0 / db_->frame_rate);
+  EXPECT_NEAR(p.node_frames / db_->frame_rate * p.warp, seconds - p.start_seconds, 1.0 / db_->frame_rate);
   // Even a single frame of speech.
   expect_valid(*db_, retrieve_motion(*db_, {0.01, {}, {}, {}}), 0.01);
 }

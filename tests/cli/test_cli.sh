@@ -181,7 +181,7 @@ lines = open("body.bvh").read().splitlines()
 frames = int(next(l for l in lines if l.startswith("Frames:")).split()[1])
 assert frames == b["frame_count"] == len(p["face"]["frames"]), (frames, b["frame_count"])
 nodes = b["plan"]["nodes"]
-assert nodes[0]["start"] == 0 and abs(nodes[-1]["end"] - p["duration"]) < 1e-3, nodes
+assert -0.5 <= nodes[0]["start"] <= 0 and abs(nodes[-1]["end"] - p["duration"]) < 1e-3, nodes  # the first may begin before the speech
 assert all(a["end"] == b2["start"] for a, b2 in zip(nodes, nodes[1:]))
 performed = {n["semantic_kind"] for n in nodes if n.get("kind") == n.get("semantic_kind")}
 assert performed == {"greeting", "up"}, nodes

@@ -98,9 +98,10 @@ TEST_F(BodyStage, AnimateAddsBodyMotionThatPerformsTheText) {
   // One body frame per face frame, at the face's rate.
   EXPECT_EQ(body.clip.frame_rate, a.face.fps);
   EXPECT_EQ(body.clip.frame_count(), a.face.frame_count);
-  // The plan covers the speech without gaps.
+  // The plan covers the speech without gaps (its first node may have begun before it).
   ASSERT_FALSE(body.plan.nodes.empty());
-  EXPECT_EQ(body.plan.nodes.front().start_seconds, 0.0);
+  EXPECT_LE(body.plan.nodes.front().start_seconds, 0.0);
+  EXPECT_GE(body.plan.nodes.front().start_seconds, -body::RetrievalOptions{}.max_lead_seconds);
   EXPECT_NEAR(body.plan.nodes.back().end_seconds, a.analysis.speech.audio.duration(), 1e-9);
   for (std::size_t i = 1; i < body.plan.nodes.size(); ++i)
     EXPECT_EQ(body.plan.nodes[i].start_seconds, body.plan.nodes[i - 1].end_seconds);

@@ -15,7 +15,8 @@
 //         {"phase": "stroke", "seconds": 0.2, "overshoot": 0.15,
 //          "right": {"wrist": "chest near far", "palm": "forward", "shape": "open"}},
 //         {"phase": "hold", "seconds": 0.4},
-//         {"phase": "retraction", "seconds": 0.5}]}]}
+//         {"phase": "retraction", "seconds": 0.5}]}],
+//    "brisk": {"movement": 0.6, "hold": 0.25, "amplitude": 0.7}}
 #pragma once
 
 #include <filesystem>
@@ -70,10 +71,20 @@ struct Gesture {
   bool mirrorable = true;
 };
 
+// The quick, small form in which every semantic gesture is also performed, for words that come
+// close together: the preparation, stroke and retraction take `movement` of their time, holds
+// `hold` of theirs, and each key lies `amplitude` as far from rest.
+struct BriskForm {
+  double movement = 0.6;   // [0.3, 1]
+  double hold = 0.25;      // [0.1, 1]
+  double amplitude = 0.7;  // [0.5, 1]
+};
+
 struct GestureLibrary {
   std::filesystem::path source;
   HandPose rest_left, rest_right;  // where the hands wait between gestures
   std::vector<Gesture> gestures;
+  std::optional<BriskForm> brisk;  // unset: the semantic gestures have no brisk form
 };
 
 // Throws orate::Error naming `source` and the gesture, phase and field at fault: unknown

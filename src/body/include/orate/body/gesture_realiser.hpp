@@ -31,6 +31,7 @@ struct RealiseOptions {
   double fps = 30.0;      // (0, 240]
   double lead_in = 0.3;   // seconds at rest before the preparation [0, 5]
   double tail = 0.3;      // seconds at rest after the last phase [0, 5]
+  bool brisk = false;     // the library's brisk form (GestureLibrary::brisk; an error without one)
 };
 
 struct RealisedGesture {
@@ -47,15 +48,16 @@ RealisedGesture realise(const GestureSpace& space, const GestureLibrary& library
 
 struct TakeOptions {
   int variants = 2;         // takes per gesture [1, 20]: seeded, every second one mirrored
-                            // (when the gesture is mirrorable)
+                            // (when the gesture is mirrorable); as many again of each semantic
+                            // gesture's brisk form when the library has one
   std::uint64_t seed = 0;
   double fps = 30.0;
 };
 
 // The library realised on motion::default_skeleton() as takes for `orate motion-db build`:
-// NAME_V.bvh (centimetres, as BVH files usually are) with a sidecar NAME_V.json annotating a
-// semantic gesture's segment and stroke (docs/motion-db.md), into `directory` (created; files of
-// the same names are replaced). Returns the BVH paths. Throws orate::Error for bad options or an
+// NAME_V.bvh (centimetres, as BVH files usually are), and NAME_brisk_V.bvh for the brisk form,
+// each with a sidecar (.json) annotating a semantic gesture's segment and stroke
+// (docs/motion-db.md), into `directory` (created; files of the same names are replaced). Returns the BVH paths. Throws orate::Error for bad options or an
 // unwritable directory.
 std::vector<std::filesystem::path> write_gesture_takes(const GestureLibrary& library,
                                                        const std::filesystem::path& directory,

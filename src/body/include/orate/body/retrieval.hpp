@@ -15,11 +15,14 @@
 //
 // Method (docs/motion-db.md, "Retrieval"): a Viterbi search over (node, slot end frame). A slot
 // plays one node time-warped by one of `warp_steps` factors in [min_warp, max_warp]; consecutive
-// slots are joined only by graph edges (a take's consecutive nodes are edges of cost 0). The path
-// minimises C = lambda_t * sum C_t + sum C_p, where C_t is the edge cost divided by the database's
-// sigma, and C_p is lambda_s * C_s for a slot holding semantic cues (C_s: stroke-time mismatch in
-// units of stroke_tolerance_seconds per cue; a cue the slot's node does not perform costs
-// kMissedCueCost, except a fallback cue in a semantic node's slot, which costs nothing) and
+// slots are joined only by graph edges (a take's consecutive nodes are edges of cost 0); the
+// first slot may start up to max_lead_seconds before the speech (its node picked up mid-way). The
+// path minimises C = lambda_t * sum C_t + sum C_p, where C_t is the edge cost divided by the
+// database's sigma, and C_p is lambda_s * C_s for a slot holding semantic cues (C_s: a node
+// strokes once, anchored on the cue of its kind that costs least; each cue of its kind costs the
+// stroke's mismatch in units of stroke_tolerance_seconds, or kMissedCueCost when further off than
+// that tolerance; a cue the slot's node does not perform costs kMissedCueCost, except a fallback
+// cue in a semantic node's slot, which costs nothing) and
 // lambda_r * C_r * slot seconds otherwise. C_r in [0, 1] mixes three terms, over the node's
 // motion-strength curve and the envelope, both resampled to kRhythmBins bins over the slot:
 // shape (1 - correlation) / 2; level, the RMS difference of the node's curve relative to the
@@ -29,7 +32,7 @@
 // peak to the nearest onset. In a silent slot C_r is the node's mean strength relative to the
 // nodes' mean strength times kIdleScale (capped at 1), so silence gets idle motion. The plan
 // also lists the speech's pauses (the envelope below kSilenceFraction of its mean for at least
-// min_pause_seconds), where synthesis calms the motion.
+// min_pause_seconds), less each gesture's way to its stroke, where synthesis calms the motion.
 // A seed adds Gumbel noise (scaled by `temperature`) to every candidate slot's cost: the same
 // seed gives the same plan, another seed another near-optimal one. The body module does not
 // depend on audio: the caller computes the envelope (onset strength with accents) itself.
@@ -50,9 +53,9 @@ inline constexpr int kRhythmBins = 16;
 // Level cost: an RMS difference of this much between a node's relative strength and the slot's
 // relative envelope costs 1.
 inline constexpr double kLevelScale = 1.5;
-// C_s of a cue in a slot whose node performs another kind (per cue): worse than a stroke 3 s
-// off (at the default tolerance) or a rough join, so cues are missed only when they crowd each
-// other.
+// C_s of a cue in a slot whose node performs another kind, or whose stroke lies further off than
+// stroke_tolerance_seconds (per cue): worse than a rough join, so cues are missed only when they
+// crowd each other.
 inline constexpr double kMissedCueCost = 10.0;
 // C_s of a semantic node in a slot with no cue of its kind (a gesture nobody asked for).
 inline constexpr double kUnrequestedGestureCost = 2.0;
@@ -107,7 +110,8 @@ struct RetrievalOptions {
   // Warp factors tried per node, geometrically spaced over [min_warp, max_warp] (1: only 1.0);
   // [1, 32]. Default 5.
   int warp_steps = 5;
-  // Stroke-time mismatch that costs 1 (C_s is linear in the mismatch); (0, 10] s. Default 0.3.
+  // Stroke-time mismatch that costs 1 (C_s is linear in the mismatch up to it; a stroke further
+  // off misses its cue, as semantic coverage counts it); (0, 10] s. Default 0.3.
   double stroke_tolerance_seconds = 0.3;
   // Share of the rhythm cost that is stroke alignment (the node's strength peaks, warped into
   // the slot, against the speech onsets) rather than envelope correlation; [0, 1]. Used only
@@ -126,6 +130,10 @@ struct RetrievalOptions {
   double max_stroke_shift_seconds = 0.15;
   // Shortest pause listed in the plan (RetrievalPlan::pauses); [0, 10] s. Default 0.25.
   double min_pause_seconds = 0.25;
+  // How long before the speech the first node may have begun; [0, 2] s. The performance picks
+  // that node up mid-way, so a gesture for the first word (a stroke some 0.5 s after its
+  // preparation starts) is already under way when the word comes. Default 0.5.
+  double max_lead_seconds = 0.5;
 };
 
 // A pause of the speech: [start_seconds, end_seconds).
@@ -136,11 +144,12 @@ struct Pause {
 // One slot of the plan: a database node played time-warped over [start_seconds, end_seconds).
 struct PlannedNode {
   int node = 0;
-  double start_seconds = 0.0, end_seconds = 0.0;  // in the speech
+  double start_seconds = 0.0, end_seconds = 0.0;  // in the speech (the first may start before it)
   // Slot duration / node duration (> 1: slowed down), within the options' bounds.
   double warp = 1.0;
-  // Node frames played from the node's first frame: all of them, except for a last node trimmed
-  // at the speech's end (or a speech shorter than any node).
+  // Node frames played from the node's first frame (for a first node begun before the speech,
+  // those before it included): all of them, except for a last node trimmed at the speech's end
+  // (or a speech shorter than any node).
   int node_frames = 0;
   // Unweighted costs: the edge into this node / sigma (0 for the first), semantic C_s, rhythm
   // C_r in [0, 1] (the search weighs it by the slot's seconds).
@@ -166,14 +175,18 @@ double planned_time(const MotionDatabase& db, const PlannedNode& p, double frame
 double node_time_at(const MotionDatabase& db, const PlannedNode& p, double t);
 
 struct RetrievalPlan {
-  std::vector<PlannedNode> nodes;  // contiguous from 0 to duration_seconds
+  // Contiguous up to duration_seconds, from 0 or, for a first node picked up mid-way, from up to
+  // max_lead_seconds before it (start_seconds < 0: its frames before the speech are not played).
+  std::vector<PlannedNode> nodes;
   double duration_seconds = 0.0;
   double total_cost = 0.0;  // C of the chosen path (weighted, without the noise)
   // Cues whose kind the database lacks (or SemanticKind::clip): retrieved as beat gestures.
   std::vector<std::size_t> fallback_cues;
   // The speech's pauses, in time order: stretches of at least min_pause_seconds where the
   // envelope stays below kSilenceFraction of its mean (all of the speech when it is silent; none
-  // without an envelope). Synthesis calms the motion there.
+  // without an envelope), less the stretch from the start of each slot that performs a cue to
+  // its stroke (a gesture prepared in the silence before its word is meant motion). Synthesis
+  // calms the motion there.
   std::vector<Pause> pauses;
 };
 
