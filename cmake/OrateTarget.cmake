@@ -23,3 +23,21 @@ function(orate_library name)
   orate_apply_warnings(orate_${name})
   orate_apply_sanitizers(orate_${name})
 endfunction()
+
+# orate_source_fingerprint(TARGET DEFINE FILE...): compiles TARGET with DEFINE="..." set to the
+# first 16 hex digits of the SHA-256 of FILE... (paths relative to the calling folder), and
+# re-runs CMake when one of them changes. Cached built-in assets (the default avatar, the default
+# motion database) carry it in their names, so a change to the code that makes them makes them
+# afresh.
+function(orate_source_fingerprint target define)
+  set(content "")
+  foreach(file IN LISTS ARGN)
+    get_filename_component(path "${file}" ABSOLUTE)
+    file(READ "${path}" text)
+    string(APPEND content "${file}\n${text}\n")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${path}")
+  endforeach()
+  string(SHA256 hash "${content}")
+  string(SUBSTRING "${hash}" 0 16 hash)
+  target_compile_definitions(${target} PRIVATE ${define}="${hash}")
+endfunction()

@@ -9,3 +9,7 @@ orate_library(avatar
                PkgConfig::WEBP PkgConfig::STB)
 # gltf_internal.hpp: shared by the glTF and VRM readers (not public).
 target_include_directories(orate_avatar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The built-in avatar's fingerprint: the code that makes it (default_avatar_fingerprint()).
+orate_source_fingerprint(orate_avatar ORATE_AVATAR_GENERATOR_HASH
+  default_avatar.cpp generator/sculpt.hpp generator/sculpt.cpp generator/generator.hpp
+  generator/body.cpp generator/head.cpp ../motion/default_skeleton.cpp)

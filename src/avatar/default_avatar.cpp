@@ -127,7 +127,7 @@ Avatar generate_default_avatar() {
   const generator::Rig rig(motion::default_skeleton());
   Avatar avatar;
   avatar.source = "built-in avatar";
-  avatar.generator = "orate built-in avatar v" + std::to_string(kDefaultAvatarVersion);
+  avatar.generator = "orate built-in avatar " + default_avatar_fingerprint();
   const int joints = rig.skeleton.size();
   for (int j = 0; j < joints; ++j) {
     const motion::Joint& joint = rig.skeleton.joint(j);
@@ -188,6 +188,10 @@ Avatar generate_default_avatar() {
   add_mesh("Eyes", {primitive(std::move(head.eyes), generator::kEyes)}, true);
   map_humanoid_by_names(avatar);
   return avatar;
+}
+
+std::string default_avatar_fingerprint() {
+  return std::to_string(kDefaultAvatarVersion) + "-" + ORATE_AVATAR_GENERATOR_HASH;
 }
 
 void write_default_avatar(const std::filesystem::path& path) {

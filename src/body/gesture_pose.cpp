@@ -154,8 +154,8 @@ GestureSpace::GestureSpace(const motion::Skeleton& skeleton, const motion::BoneM
 }
 
 Vec3 GestureSpace::wrist_position(Side side, const WristTarget& target) const {
-  static constexpr double kLateral[] = {-0.35, 0.12, 0.55, 1.0};  // of the shoulder's distance
-  static constexpr double kDepth[] = {0.2, 0.4, 0.65};            // of the arm's length
+  static constexpr double kLateral[] = {-0.35, 0.12, 0.55, 1.2};  // of the shoulder's distance
+  static constexpr double kDepth[] = {0.25, 0.4, 0.65};           // of the arm's length
   const auto lateral = static_cast<std::size_t>(target.lateral);
   const double x = target.lateral == Lateral::periphery ? shoulder_x_ + 0.5 * arm_length_
                                                           : kLateral[lateral] * shoulder_x_;
@@ -220,8 +220,9 @@ Vec3 apply_hand(const GestureSpace& space, Side side, const HandState& hand, mot
   for (int j : {chain.upper, chain.lower, chain.end})
     pose.rotations[u(j)] = space.rest().rotations[u(j)];
   std::vector<motion::Transform> world = motion::forward_kinematics(skeleton, pose);
-  // A relaxed elbow hangs down, a little out and back.
-  const Vec3 pole(sign(side) * 0.45, -1.0, -0.35);
+  // A relaxed elbow hangs down and out, a little back: out enough that a forearm reaching across
+  // the belly passes in front of the body, not through its side.
+  const Vec3 pole(sign(side) * 0.75, -1.0, 0.0);
   const Vec3 reached = motion::solve_two_bone_ik(skeleton, world, chain, hand.wrist, pole, pose);
   const Quat hand_world = (hand.turn * space.rest_world()[u(chain.end)].rotation).normalized();
   world = motion::forward_kinematics(skeleton, pose);

@@ -22,3 +22,9 @@ orate_library(pipeline
           ${CMAKE_CURRENT_BINARY_DIR}/embedded_gesture_library.cpp
   PUBLIC_DEPS orate::speech orate::audio orate::text orate::face orate::body orate::avatar orate::render orate::video
               nlohmann_json::nlohmann_json)
+# The built-in motion database's fingerprint: the code that realises and builds it (its cached
+# copy is named by it and the library's hash).
+orate_source_fingerprint(orate_pipeline ORATE_GESTURE_DATABASE_HASH
+  default_motion_database.cpp ../body/gesture_pose.cpp ../body/gesture_library.cpp
+  ../body/gesture_realiser.cpp ../body/build.cpp ../body/segmentation.cpp ../body/annotation.cpp
+  ../body/graph.cpp ../body/database_file.cpp ../motion/default_skeleton.cpp)

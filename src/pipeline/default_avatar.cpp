@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 fs::path default_avatar_path() {
   const fs::path dir = cache_directory().value_or(fs::temp_directory_path() / "orate");
-  const fs::path file = dir / fmt::format("default-avatar-v{}.glb", avatar::kDefaultAvatarVersion);
+  const fs::path file = dir / fmt::format("default-avatar-{}.glb", avatar::default_avatar_fingerprint());
   std::error_code error;
   if (fs::is_regular_file(file, error)) {
     try {

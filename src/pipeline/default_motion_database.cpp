@@ -28,9 +28,10 @@ namespace fs = std::filesystem;
 // the 10th percentile (0.004) would call every other join rough and the search would keep to
 // long takes, off the speech's rhythm (docs/benchmarks.md, "Built-in gestures").
 constexpr double kEdgeSigma = 0.03;
-// FNV-1a: a cache key that changes with the library; kCacheVersion changes when the way the
-// database is made does (the realiser, the build options): bump it with such a change.
-constexpr int kCacheVersion = 4;
+// FNV-1a: a cache key that changes with the library. ORATE_GESTURE_DATABASE_HASH (CMake's
+// fingerprint of the realiser's and the build's sources) changes with the code that makes the
+// database; kCacheVersion is for a change that fingerprint does not see.
+constexpr int kCacheVersion = 5;
 std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t hash = 1469598103934665603ull;
   for (unsigned char c : bytes) hash = (hash ^ c) * 1099511628211ull;
@@ -71,7 +72,8 @@ const body::MotionDatabase& default_motion_database() {
   std::call_once(once, [] {
     const std::string library = detail::embedded_gesture_library();
     const auto dir = cache_directory();
-    const fs::path cached = dir ? *dir / fmt::format("gestures-{:016x}-{}.omdb", fnv1a(library), kCacheVersion)
+    const fs::path cached = dir ? *dir / fmt::format("gestures-{:016x}-{}-{}.omdb", fnv1a(library),
+                                                     kCacheVersion, ORATE_GESTURE_DATABASE_HASH)
                                 : fs::path();
     std::error_code error;
     if (dir && fs::is_regular_file(cached, error)) {

@@ -28,7 +28,8 @@ small=(--width 320 --height 180)
 # --- the built-in avatar: made on first use (into the cache), valid glTF, a blendshape sheet
 expect_ok "say on the built-in avatar" "$orate" -q say "Hello, I have three ideas." "${small[@]}" \
   -o builtin.mp4 -o builtin.png --sheet words.png
-[[ -f "$ORATE_CACHE_DIR/default-avatar-v1.glb" ]] && ok || bad "built-in avatar not cached"
+cached_avatar=$(ls "$ORATE_CACHE_DIR"/default-avatar-*.glb 2>/dev/null)
+[[ -f "$cached_avatar" ]] && ok || bad "built-in avatar not cached: $(ls "$ORATE_CACHE_DIR")"
 ffprobe -v error -show_entries stream=codec_type,width,height -of csv=p=0 builtin.mp4 >probe.txt 2>&1
 grep -q "video,320,180" probe.txt && grep -q "^audio" probe.txt && ok || bad "builtin.mp4: $(cat probe.txt)"
 python3 - <<'PY' || bad "builtin.png is not a 320x180 PNG"
@@ -37,7 +38,7 @@ b = open("builtin.png", "rb").read(24)
 assert b[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", b[16:24]) == (320, 180)
 PY
 expect_ok "avatar generate" "$orate" avatar generate -o default.glb
-cmp -s default.glb "$ORATE_CACHE_DIR/default-avatar-v1.glb" && ok || bad "generated avatar differs from the cached one"
+cmp -s default.glb "$cached_avatar" && ok || bad "generated avatar differs from the cached one"
 expect_ok "built-in avatar validates" node "$source_dir/tools/gltf_validate.js" default.glb
 grep -q ": 0 errors" out.log && ok || bad "gltf validator: $(cat out.log)"
 expect_ok "built-in avatar info" "$orate" avatar info default.glb

@@ -10,13 +10,16 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include "orate/avatar/avatar.hpp"
 
 namespace orate::avatar {
 
-// Bump when the generated avatar changes, so cached copies are rebuilt.
+// The generator's version (for a change the code's fingerprint does not see) and the
+// fingerprint of the code that makes the avatar: "1-9f2c..." (cached copies are named by it).
 inline constexpr int kDefaultAvatarVersion = 1;
+std::string default_avatar_fingerprint();
 
 Avatar generate_default_avatar();
 

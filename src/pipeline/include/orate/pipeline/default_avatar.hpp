@@ -1,7 +1,8 @@
 // The built-in avatar as a file: avatar::generate_default_avatar() written as a GLB into the cache
 // folder (cache_directory(), else the system's temporary folder) the first time it is needed and
-// reused after (file default-avatar-vN.glb, N the generator's version). orate animate, render
-// and say use it when no --avatar is given.
+// reused after (file default-avatar-FINGERPRINT.glb: avatar::default_avatar_fingerprint(), which
+// changes with the code that makes it). orate animate, render and say use it when no --avatar is
+// given.
 //
 //   std::filesystem::path glb = orate::pipeline::default_avatar_path();   // about 3 s the first time
 //   orate::avatar::Avatar avatar = orate::avatar::load_avatar(glb);

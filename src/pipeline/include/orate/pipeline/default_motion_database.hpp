@@ -6,7 +6,8 @@
 //   request.motion_database = &db;
 //
 // Made once per process: loaded from the cache (ORATE_CACHE_DIR, else $XDG_CACHE_HOME/orate,
-// else ~/.cache/orate; file gestures-HASH.omdb, the hash of the library and the format version),
+// else ~/.cache/orate; file gestures-HASH-VERSION-CODE.omdb: the hash of the library, the format
+// version and a fingerprint of the code that makes it),
 // or built (about 1.5 s on 2 cores) and saved there; a cache that cannot be written is skipped.
 #pragma once
 
