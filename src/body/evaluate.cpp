@@ -80,6 +80,10 @@ void check_options(const BodyEvalOptions& o) {
          kMaxJoinWindowFrames);
   check_option(kWhat, "jerk_percentile", o.jerk_percentile, kMinJerkPercentile, 100.0, false);
   check_option(kWhat, "contact_height_metres", o.contact_height_metres, 0.0, kMaxContactHeightMetres, true);
+  check_option(kWhat, "still_speed_cm_per_s", o.still_speed_cm_per_s, 0.0, 100.0, true);
+  check_option(kWhat, "voice_fraction", o.voice_fraction, 0.0, 1.0, true);
+  check_option(kWhat, "speaking_gap_seconds", o.speaking_gap_seconds, 0.0, 5.0, false);
+  check_option(kWhat, "frozen_seconds", o.frozen_seconds, 0.0, 60.0, true);
 }
 
 void check_clip(const Clip& clip, std::string_view what, int min_frames) {
@@ -496,6 +500,55 @@ FootSkating foot_skating(const Clip& clip, const motion::BoneMap& bones,
     out.mean_speed_cm_per_s = sum / static_cast<double>(speeds.size());
     out.p95_speed_cm_per_s = percentile(speeds, kSkatingPercentile);
   }
+  return out;
+}
+
+StillWhileSpeaking still_while_speaking(const Clip& clip, const motion::BoneMap& bones,
+                                        const SpeechRhythm& speech,
+                                        const BodyEvalOptions& options) {
+  check_options(options);
+  check_clip(clip, "the motion", 2);
+  check_speech(speech, clip.duration(), options);
+  const double units = units_per_metre(clip, bones, options);
+  const std::vector<int> joints = {bones.require(Bone::hips), bones.require(Bone::left_hand),
+                                   bones.require(Bone::right_hand)};
+  const motion::JointTrajectories where = motion::joint_positions(clip, joints);
+  const int n = clip.frame_count();
+
+  // Speaking: the envelope above its voice level, pauses shorter than the gap filled in.
+  const std::vector<double> envelope = envelope_at_frames(speech, n, clip.frame_rate);
+  const double voice = options.voice_fraction * percentile(envelope, 95.0);
+  const int reach = static_cast<int>(std::lround(0.5 * options.speaking_gap_seconds * clip.frame_rate));
+  std::vector<bool> voiced(u(n)), speaking(u(n), false);
+  for (int f = 0; f < n; ++f) voiced[u(f)] = envelope[u(f)] > voice;
+  for (int f = 0; f < n; ++f)
+    if (voiced[u(f)])
+      for (int g = std::max(0, f - reach); g <= std::min(n - 1, f + reach); ++g) speaking[u(g)] = true;
+
+  StillWhileSpeaking out;
+  const double limit = options.still_speed_cm_per_s / kCentimetresPerMetre * units / clip.frame_rate;
+  int spoken = 0, still = 0, run = 0;
+  for (int f = 1; f < n; ++f) {
+    const Vec3 hips_step = where.at(f, 0) - where.at(f - 1, 0);
+    bool quiet = true;
+    for (int k = 1; k <= 2; ++k)
+      quiet = quiet && (where.at(f, k) - where.at(f - 1, k) - hips_step).norm() < limit;
+    if (!speaking[u(f)]) {
+      run = 0;
+      continue;
+    }
+    ++spoken;
+    still += quiet;
+    run = quiet ? run + 1 : 0;
+    if (quiet && run / clip.frame_rate > out.longest_seconds) {
+      out.longest_seconds = run / clip.frame_rate;
+      out.longest_start = (f - run + 1) / clip.frame_rate;
+    }
+    if (quiet && run == static_cast<int>(std::floor(options.frozen_seconds * clip.frame_rate)) + 1)
+      ++out.frozen_stretches;
+  }
+  out.speaking_seconds = spoken / clip.frame_rate;
+  out.still_fraction = spoken > 0 ? static_cast<double>(still) / spoken : 0.0;
   return out;
 }
 

@@ -122,8 +122,10 @@ BodyEvalReport evaluate_body(const BodyEvalInput& input) {
   report.frames = input.motion.frame_count();
   report.fps = input.motion.frame_rate;
   report.duration = input.motion.duration();
+  report.frozen_seconds = input.options.frozen_seconds;
   report.rhythm = body::rhythm_alignment(input.motion, bones, input.speech, input.options);
   report.skating = body::foot_skating(input.motion, bones, input.options);
+  report.still = body::still_while_speaking(input.motion, bones, input.speech, input.options);
   if (input.plan) {
     report.roughness = body::transition_roughness(input.motion, bones, input.plan->joins, input.options);
     report.coverage = body::semantic_coverage(input.plan->tags, input.plan->gestures, input.options);
@@ -149,6 +151,10 @@ std::string format_report(const BodyEvalReport& r) {
   out += fmt::format("foot skating: {:.2f} cm/s mean, {:.2f} cm/s p95, feet in contact {:.1f}%\n",
                      r.skating.mean_speed_cm_per_s, r.skating.p95_speed_cm_per_s,
                      100.0 * r.skating.contact_fraction);
+  out += fmt::format("hands still while speaking: {:.0f}% of {:.1f} s, longest {:.2f} s at {:.2f} s, "
+                     "{} stretches over {:g} s\n", 100.0 * r.still.still_fraction,
+                     r.still.speaking_seconds, r.still.longest_seconds, r.still.longest_start,
+                     r.still.frozen_stretches, r.frozen_seconds);
   if (r.roughness)
     out += fmt::format("transition roughness: {:.2f} (peak join jerk / in-clip p99; mean per join "
                        "{:.2f}, {} joins)\n", r.roughness->roughness, r.roughness->mean_join_ratio,
@@ -189,6 +195,13 @@ nlohmann::ordered_json to_json(const BodyEvalReport& r) {
   skating["mean_cm_per_s"] = rounded(r.skating.mean_speed_cm_per_s);
   skating["p95_cm_per_s"] = rounded(r.skating.p95_speed_cm_per_s);
   skating["contact_fraction"] = rounded(r.skating.contact_fraction);
+  auto& still = j["still_while_speaking"];
+  still["speaking_seconds"] = rounded(r.still.speaking_seconds);
+  still["still_fraction"] = rounded(r.still.still_fraction);
+  still["longest_seconds"] = rounded(r.still.longest_seconds);
+  still["longest_start"] = rounded(r.still.longest_start);
+  still["frozen_stretches"] = r.still.frozen_stretches;
+  still["frozen_seconds"] = r.frozen_seconds;
   if (r.roughness) {
     j["roughness"]["value"] = rounded(r.roughness->roughness);
     j["roughness"]["mean_join_ratio"] = rounded(r.roughness->mean_join_ratio);

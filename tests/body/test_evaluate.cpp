@@ -157,6 +157,31 @@ TEST_F(Rhythm, EnvelopeLagIsFoundWithItsSign) {
   EXPECT_LT(scores.envelope_correlation_at_zero, scores.envelope_correlation);
 }
 
+TEST_F(Rhythm, HandsStillWhileSpeakingAreFound) {
+  // Speech from 1 s to 39 s without a pause (its energy level throughout), strokes on every onset:
+  // the hands keep moving while it goes on.
+  SpeechRhythm talk = speech;
+  for (std::size_t i = 0; i < talk.envelope.size(); ++i) {
+    const double t = static_cast<double>(i) / talk.envelope_rate;
+    talk.envelope[i] = t > 1.0 && t < kSeconds - 1.0 ? 1.0f : 0.0f;
+  }
+  const Clip moving = clip_with_strokes(onsets, kSeconds);
+  const motion::BoneMap bones = motion::map_bones(moving.skeleton);
+  const StillWhileSpeaking busy = still_while_speaking(moving, bones, talk);
+  EXPECT_NEAR(busy.speaking_seconds, kSeconds - 2.0 + 0.5, 0.1);
+  EXPECT_LT(busy.longest_seconds, 2.0);
+  EXPECT_EQ(busy.frozen_stretches, 0);
+  // No strokes between 10 s and 20 s while the speech goes on: one frozen stretch there.
+  std::vector<double> gap;
+  for (double t : onsets)
+    if (t < 10.0 || t > 20.0) gap.push_back(t);
+  const StillWhileSpeaking frozen = still_while_speaking(clip_with_strokes(gap, kSeconds), bones, talk);
+  EXPECT_GT(frozen.longest_seconds, 8.0);
+  EXPECT_NEAR(frozen.longest_start, 10.0, 1.0);
+  EXPECT_GE(frozen.frozen_stretches, 1);
+  EXPECT_GT(frozen.still_fraction, busy.still_fraction);
+}
+
 TEST(BeatAlignmentScore, IsTheMeanGaussianOfTheNearestDistance) {
   const std::vector<double> beats = {1.0, 2.1, 5.0};
   const std::vector<double> targets = {2.0, 1.0, 4.7};  // any order

@@ -84,6 +84,16 @@ struct BodyEvalOptions {
   // Foot skating: a foot is in contact when within this many metres of the floor; (0, 1].
   // Default 0.03.
   double contact_height_metres = 0.03;
+
+  // Stillness while speaking: a frame is still when both wrists move slower than this relative
+  // to the hips, cm/s; (0, 100]. Default 2. The speech is speaking where its envelope is above
+  // voice_fraction of its 95th percentile, (0, 1], default 0.1, pauses shorter than
+  // speaking_gap_seconds, [0, 5], default 0.5, included.
+  double still_speed_cm_per_s = 2.0;
+  double voice_fraction = 0.1;
+  double speaking_gap_seconds = 0.5;
+  // A still stretch longer than this (seconds, (0, 60], default 2) counts as frozen.
+  double frozen_seconds = 2.0;
 };
 
 // One beat alignment: motion beats (maxima or minima of motion strength) against the onsets.
@@ -146,6 +156,16 @@ struct FootSkating {
   double floor_height_cm = 0.0;  // along `up`, from the world origin
 };
 
+// Stretches of speaking in which the hands stay still: the frozen look of an avatar that stops
+// gesturing while it talks.
+struct StillWhileSpeaking {
+  double speaking_seconds = 0.0;   // frames speaking / fps
+  double still_fraction = 0.0;     // of the speaking frames, the share that are still
+  double longest_seconds = 0.0;    // the longest run of frames both speaking and still
+  double longest_start = 0.0;      // where it begins, seconds
+  int frozen_stretches = 0;        // runs longer than frozen_seconds
+};
+
 struct DiversityScores {
   double mean_distance_cm = 0.0;
   double mean_distance_leg_lengths = 0.0;
@@ -191,6 +211,10 @@ RoughnessScores transition_roughness(const motion::Clip& clip, const motion::Bon
 
 FootSkating foot_skating(const motion::Clip& clip, const motion::BoneMap& bones,
                          const BodyEvalOptions& options = {});
+
+StillWhileSpeaking still_while_speaking(const motion::Clip& clip, const motion::BoneMap& bones,
+                                        const SpeechRhythm& speech,
+                                        const BodyEvalOptions& options = {});
 
 // Two clips of the same skeleton (same joint names) and frame count, e.g. two seeds.
 DiversityScores diversity(const motion::Clip& a, const motion::Clip& b,

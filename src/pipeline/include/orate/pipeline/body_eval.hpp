@@ -47,6 +47,8 @@ struct BodyEvalReport {
   double fps = 0.0;
   body::RhythmScores rhythm;
   body::FootSkating skating;
+  body::StillWhileSpeaking still;
+  double frozen_seconds = 2.0;  // the options' frozen_seconds the stretches were counted with
   std::optional<body::RoughnessScores> roughness;
   std::optional<body::SemanticCoverage> coverage;
   int fallback_tags = 0;
