@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "orate/avatar/posing.hpp"
 #include "orate/core/error.hpp"
@@ -120,20 +121,29 @@ void render_word_sheet(const Performance& performance, const avatar::Avatar& ava
                        const std::filesystem::path& output) {
   render::check(options);
   if (animation.frames < 1) fail("{}: the animation has no frames", output.string());
-  std::vector<const TimedSemanticTag*> tags;
-  for (const TimedSemanticTag& tag : performance.analysis.semantic)
-    if (tag.timed) tags.push_back(&tag);
-  if (tags.empty()) fail("{}: the speech has no semantic words to show", output.string());
+  // Each timed tag at the stroke of the gesture performing it (the body plan's node for it), or
+  // at its word's when no gesture does.
+  std::vector<double> times;
   std::vector<std::string> labels;
-  for (const TimedSemanticTag* tag : tags)
-    labels.push_back(fmt::format("{} ({}, {:.1f} s)", tag->word, text::to_string(tag->tag.kind),
-                                 tag->stroke));
+  for (std::size_t t = 0; t < performance.analysis.semantic.size(); ++t) {
+    const TimedSemanticTag& tag = performance.analysis.semantic[t];
+    if (!tag.timed) continue;
+    std::optional<double> performed;
+    if (const auto& body = performance.body)
+      for (std::size_t i = 0; i < body->plan.nodes.size(); ++i)
+        if (const auto cue = body->plan.nodes[i].cue; cue && body->cue_tags.at(*cue) == t)
+          performed = body->sources.at(i).stroke;
+    times.push_back(performed.value_or(tag.stroke));
+    labels.push_back(fmt::format("{} ({}) {:.1f} s{}", tag.word, text::to_string(tag.tag.kind),
+                                 times.back(), performed ? "" : ", no gesture"));
+  }
+  if (times.empty()) fail("{}: the speech has no semantic words to show", output.string());
   render::ContactSheet sheet(options.width, options.height,
-                             std::min(columns, static_cast<int>(tags.size())), labels);
+                             std::min(columns, static_cast<int>(times.size())), labels);
   FrameDrawer drawer(avatar, animation, options);
-  for (std::size_t i = 0; i < tags.size(); ++i)
-    sheet.place(static_cast<int>(i), drawer.draw(frame_at(animation, tags[i]->stroke)),
-                options.width, options.height, 0, 0);
+  for (std::size_t i = 0; i < times.size(); ++i)
+    sheet.place(static_cast<int>(i), drawer.draw(frame_at(animation, times[i])), options.width,
+                options.height, 0, 0);
   const render::Image& image = sheet.image();
   render::write_png(output, image.width, image.height, image.rgba, false);
 }

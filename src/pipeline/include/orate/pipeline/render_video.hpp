@@ -56,9 +56,10 @@ void render_still(const avatar::Avatar& avatar, const avatar::AvatarAnimation& a
                   const std::filesystem::path& output);
 
 // A contact sheet of the performance at its semantic words: for each timed semantic tag, the
-// frame at its stroke (a tile of `options`' size), labelled with the word and its kind, `columns`
-// a row (fewer when there are fewer tags). Throws orate::Error when the speech has no timed
-// semantic tags, or as render_still.
+// frame at the stroke of the gesture performing it (its word's stroke, "no gesture", when the
+// body performs none), a tile of `options`' size labelled with the word, its kind and the time,
+// `columns` a row (fewer when there are fewer tags). Throws orate::Error when the speech has no
+// timed semantic tags, or as render_still.
 void render_word_sheet(const Performance& performance, const avatar::Avatar& avatar,
                        const avatar::AvatarAnimation& animation,
                        const render::RenderOptions& options, int columns,
