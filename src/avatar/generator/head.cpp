@@ -91,7 +91,9 @@ struct Face {
     const float line = mouth_y + (hinge.y() - mouth_y) * back;
     const float width = 0.0025f + 0.012f * smoothstep(0.02f, 0.045f, std::abs(o.x()));
     const float below = 1.0f - smoothstep(-width, width, o.y() - line);
-    return below * smoothstep(-0.015f, 0.02f, o.z()) * smoothstep(1.435f, 1.49f, o.y());
+    // The neck stays: below the jaw only the skin under the chin, in front of the throat, turns.
+    const float above_neck = std::max(smoothstep(1.47f, 1.5f, o.y()), smoothstep(0.045f, 0.075f, o.z()));
+    return below * smoothstep(-0.015f, 0.02f, o.z()) * above_neck;
   }
   // Lips: 1 on them, fading over the skin round them; `upper` picks which one.
   float lip(const Vec3& o, bool upper) const {
