@@ -343,8 +343,7 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
   }
   std::optional<avatar::Avatar> avatar_model;
   if (needs_avatar) {
-    avatar_model = avatar::load_avatar(o.avatar.empty() ? pipeline::default_avatar_path()
-                                                        : fs::path(o.avatar));
+    avatar_model = o.avatar.empty() ? pipeline::load_default_avatar() : avatar::load_avatar(o.avatar);
     if (video) {
       avatar::require_skinned(*avatar_model);
       avatar::require_humanoid(*avatar_model);
@@ -633,7 +632,7 @@ int main(int argc, char** argv) {
       const auto shot = render::shot_named(sheet_camera);
       if (!shot) fail("avatar sheet: unknown camera '{}' (cameras: face, upper, full)", sheet_camera);
       sheet.shot = *shot;
-      const auto loaded = avatar_file.empty() ? avatar::generate_default_avatar()
+      const auto loaded = avatar_file.empty() ? pipeline::load_default_avatar()
                                               : avatar::load_avatar(avatar_file);
       avatar::require_skinned(loaded);
       avatar::require_humanoid(loaded);

@@ -12,14 +12,13 @@ namespace orate::pipeline {
 
 namespace fs = std::filesystem;
 
-fs::path default_avatar_path() {
+avatar::Avatar load_default_avatar() {
   const fs::path dir = cache_directory().value_or(fs::temp_directory_path() / "orate");
   const fs::path file = dir / fmt::format("default-avatar-{}.glb", avatar::default_avatar_fingerprint());
   std::error_code error;
   if (fs::is_regular_file(file, error)) {
     try {
-      avatar::load_avatar(file, {.decode_textures = false});
-      return file;
+      return avatar::load_avatar(file);
     } catch (const Error& e) {
       log::info("built-in avatar: making it again ({})", e.what());
     }
@@ -29,7 +28,7 @@ fs::path default_avatar_path() {
   // Written through a temporary file and renamed, so a process running beside this one reads
   // either no file or a whole one.
   avatar::write_default_avatar(file);
-  return file;
+  return avatar::load_avatar(file);
 }
 
 }  // namespace orate::pipeline

@@ -4,15 +4,15 @@
 // changes with the code that makes it). orate animate, render and say use it when no --avatar is
 // given.
 //
-//   std::filesystem::path glb = orate::pipeline::default_avatar_path();   // about 3 s the first time
-//   orate::avatar::Avatar avatar = orate::avatar::load_avatar(glb);
+//   orate::avatar::Avatar avatar = orate::pipeline::load_default_avatar();  // about 3 s the first time
 #pragma once
 
-#include <filesystem>
+#include "orate/avatar/avatar.hpp"
 
 namespace orate::pipeline {
 
-// Throws orate::Error when the file can be neither found nor written.
-std::filesystem::path default_avatar_path();
+// The cached file loaded (Avatar::source is its path, so write_animated_glb can copy it), made
+// first when it is missing or damaged. Throws orate::Error when it can be neither read nor written.
+avatar::Avatar load_default_avatar();
 
 }  // namespace orate::pipeline
