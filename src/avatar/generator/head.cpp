@@ -190,6 +190,25 @@ Vec2 head_uv(const Vec3& p) {
   return {0.5f + azimuth / (2.0f * kPi), t};
 }
 
+// Appends a copy of vertex v of `from` to `to` (position, normal, skin and target deltas) with
+// the texture coordinates `uv`; `from` may be `to`. Returns its index in `to`.
+std::uint32_t copy_vertex(const Part& from, std::uint32_t v, const Vec2& uv, Part& to) {
+  const Vec3 position = from.mesh.positions[v], normal = from.mesh.normals[v];
+  const auto joints = from.skin.joints[v];
+  const Vec4 weights = from.skin.weights[v];
+  const auto index = static_cast<std::uint32_t>(to.mesh.positions.size());
+  to.mesh.positions.push_back(position);
+  to.mesh.normals.push_back(normal);
+  to.uvs.push_back(uv);
+  to.skin.joints.push_back(joints);
+  to.skin.weights.push_back(weights);
+  for (std::size_t target = 0; target < from.targets.size(); ++target) {
+    const Vec3 delta = from.targets[target][v];
+    to.targets[target].push_back(delta);
+  }
+  return index;
+}
+
 // Gives the triangles across the seam at the back their own copies of the vertices on its near
 // side with u past 1 (the texture repeats), so no triangle spans the whole texture.
 void split_seam(Part& part) {
@@ -205,14 +224,7 @@ void split_seam(Part& part) {
     for (int k = 0; k < 3; ++k) {
       std::uint32_t& v = part.mesh.indices[t + u(k)];
       if (part.uvs[v].x() >= 0.5f) continue;
-      if (copy[v] == ~0u) {
-        copy[v] = static_cast<std::uint32_t>(part.mesh.positions.size());
-        part.mesh.positions.push_back(part.mesh.positions[v]);
-        part.mesh.normals.push_back(part.mesh.normals[v]);
-        part.uvs.push_back(part.uvs[v] + Vec2(1.0f, 0.0f));
-        part.skin.joints.push_back(part.skin.joints[v]);
-        part.skin.weights.push_back(part.skin.weights[v]);
-      }
+      if (copy[v] == ~0u) copy[v] = copy_vertex(part, v, part.uvs[v] + Vec2(1.0f, 0.0f), part);
       v = copy[v];
     }
   }
@@ -627,16 +639,7 @@ Part split_interior(Part& skin, const std::vector<Vec3>& open, const Face& face)
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t v = indices[t + u(k)];
       std::uint32_t& mapped = index[which][v];
-      if (mapped == ~0u) {
-        mapped = static_cast<std::uint32_t>(part.mesh.positions.size());
-        part.mesh.positions.push_back(skin.mesh.positions[v]);
-        part.mesh.normals.push_back(skin.mesh.normals[v]);
-        part.uvs.push_back(which ? atlas::kGums : skin.uvs[v]);
-        part.skin.joints.push_back(skin.skin.joints[v]);
-        part.skin.weights.push_back(skin.skin.weights[v]);
-        for (std::size_t target = 0; target < skin.targets.size(); ++target)
-          part.targets[target].push_back(skin.targets[target][v]);
-      }
+      if (mapped == ~0u) mapped = copy_vertex(skin, v, which ? atlas::kGums : skin.uvs[v], part);
       part.mesh.indices.push_back(mapped);
     }
   }
