@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
+#include <utility>
 
 #include "orate/core/error.hpp"
 #include "orate/core/numeric.hpp"
@@ -165,7 +167,10 @@ class Search {
     speech_frames_ = std::max(1, static_cast<int>(std::lround(input.duration_seconds * fps_)));
     duration_ = input.duration_seconds;
     sigma_ = db.report.sigma > 0.0 ? db.report.sigma : 1.0;
-    lead_frames_ = static_cast<int>(std::lround(options.max_lead_seconds * fps_));
+    // A continuation starts where the previous plan ended: no lead.
+    lead_frames_ = options.start_node
+                       ? 0
+                       : static_cast<int>(std::lround(options.max_lead_seconds * fps_));
     prepare_lengths();
     prepare_envelope(input.onset_envelope);
     prepare_onsets(input.onsets);
@@ -173,6 +178,8 @@ class Search {
     prepare_cues(input.cues);
   }
 
+  // The plan; with options.start_node, its first slot on an edge out of that node when such a
+  // path exists, else unconstrained (a warning).
   RetrievalPlan run();
   std::vector<Pause> pauses() const;
 
@@ -218,6 +225,9 @@ class Search {
     return onset_kernel_[i];
   }
   void prepare_cues(const std::vector<SemanticCue>& cues);
+  // The Viterbi search; `continued`: the first slot enters over an edge out of
+  // options_.start_node (nullopt when no such path covers the speech).
+  std::optional<RetrievalPlan> search(bool continued);
   SlotCost slot_cost(int node, int start, int length);
   double weighted(const SlotCost& c, int start, int length) const {
     // Rhythm cost per second of slot, so that long nodes gain nothing by covering more time.
@@ -535,6 +545,24 @@ SlotCost Search::slot_cost(int node, int start, int length) {
 }
 
 RetrievalPlan Search::run() {
+  if (options_.start_node) {
+    const int from = *options_.start_node;
+    if (db_.out_edges(from).empty()) {
+      log::warn("retrieval: no motion-graph edge leaves start node {}; the continuation's first "
+                "node is unconstrained", from);
+    } else if (std::optional<RetrievalPlan> plan = search(true)) {
+      return std::move(*plan);
+    } else {
+      log::warn("retrieval: no path from start node {}'s exits covers {:.3f} s; the "
+                "continuation's first node is unconstrained", from, duration_);
+    }
+  }
+  std::optional<RetrievalPlan> plan = search(false);
+  if (!plan) fail("retrieval: no path through the motion graph covers {:.3f} s", duration_);
+  return std::move(*plan);
+}
+
+std::optional<RetrievalPlan> Search::search(bool continued) {
   const int N = node_count_, T = speech_frames_;
   const int last_end = T - 1 + max_length_;
   const auto at = [N](int frame, int node) { return u(frame) * u(N) + u(node); };
@@ -548,7 +576,17 @@ RetrievalPlan Search::run() {
 
   for (int s = 0; s < T; ++s) {
     bool any = false;
-    if (s == 0) {
+    if (s == 0 && continued) {
+      // A continuation: the first slot joins the previous plan's last node like any slot.
+      std::fill(enter.begin(), enter.end(), kInfinity);
+      for (const MotionEdge& e : db_.out_edges(*options_.start_node)) {
+        const auto c = static_cast<float>(options_.lambda_t * e.cost / sigma_);
+        if (c < enter[u(e.to)]) {
+          enter[u(e.to)] = c;
+          any = true;
+        }
+      }
+    } else if (s == 0) {
       std::fill(enter.begin(), enter.end(), 0.0f);
       any = true;
     } else {
@@ -595,7 +633,7 @@ RetrievalPlan Search::run() {
         end = e;
         node = n;
       }
-  if (node < 0) fail("retrieval: no path through the motion graph covers {:.3f} s", duration_);
+  if (node < 0) return std::nullopt;
 
   struct Step {
     int node, start, length, from;
@@ -604,7 +642,9 @@ RetrievalPlan Search::run() {
   while (true) {
     const int length = best_length[at(end, node)];
     const int start = end - length;
-    const int from = start > 0 ? enter_from[at(start, node)] : -1;
+    const int from = start > 0  ? enter_from[at(start, node)]
+                     : continued ? *options_.start_node
+                                 : -1;
     steps.push_back({node, start, length, from});
     if (start <= 0) break;  // the first slot (which may start before the speech)
     end = start;
@@ -703,6 +743,10 @@ RetrievalPlan retrieve_motion(const MotionDatabase& db, const RetrievalInput& in
     fail("retrieval: the motion database's graph has {} edge offsets for {} nodes",
          db.edge_offsets.size(), db.nodes.size());
   check_options(options);
+  if (options.start_node &&
+      (*options.start_node < 0 || *options.start_node >= static_cast<int>(db.nodes.size())))
+    fail("retrieval: start_node {} is outside the motion database's nodes [0, {})",
+         *options.start_node, db.nodes.size());
   Search search(db, input, options);
   return search.run();
 }

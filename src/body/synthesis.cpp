@@ -373,9 +373,15 @@ void lock_feet(const MotionDatabase& db, const SynthesisOptions& options, motion
 }  // namespace
 
 motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& plan,
-                               const SynthesisOptions& options) {
+                               const SynthesisOptions& options,
+                               const SynthesisContinuation* from) {
   check_options(options);
   check_plan(db, plan);
+  if (from) {
+    motion::check_pose(db.skeleton, from->last, "synthesis: continuation's last pose");
+    motion::check_pose(db.skeleton, from->before_last,
+                       "synthesis: continuation's before_last pose");
+  }
   const double fps = options.frame_rate > 0.0 ? options.frame_rate : db.frame_rate;
   const int total = std::max(1, static_cast<int>(std::lround(plan.duration_seconds * fps)));
   const int window = static_cast<int>(std::lround(options.blend_seconds * fps));
@@ -409,20 +415,23 @@ motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& pl
       poses.push_back(motion::sample(source, t));
     }
 
-    if (first > 0) {
-      // Root alignment: the node's first heading frame onto the previous output frame's.
-      const Pose& last = out.frames.back();
+    if (first > 0 || from) {
+      // Root alignment: the node's first heading frame onto the previous output frame's (the
+      // continued clip's last for the first node of a continuation).
+      const Pose& last = first > 0 ? out.frames.back() : from->last;
       motion::forward_kinematics(db.skeleton, last, world);
       const Transform target = motion::heading_frame(world, db.bones, db.up);
       motion::forward_kinematics(db.skeleton, poses.front(), world);
-      const Transform from = motion::heading_frame(world, db.bones, db.up);
+      const Transform own = motion::heading_frame(world, db.bones, db.up);
       Transform align;
-      align.rotation = (target.rotation * from.rotation.inverse()).normalized();
-      align.position = target.position - align.rotation * from.position;
+      align.rotation = (target.rotation * own.rotation.inverse()).normalized();
+      align.position = target.position - align.rotation * own.position;
       for (Pose& pose : poses) apply_root_transform(db.skeleton, align, pose);
 
       // Inertialization from the previous motion into this node's.
-      const Pose& before = out.frame_count() >= 2 ? out.frames[out.frames.size() - 2] : last;
+      const Pose& before = first >= 2 ? out.frames[u(first - 2)]
+                           : first == 1 ? (from ? from->last : last)
+                                        : from->before_last;
       const Inertialization d =
           inertialize(before, last, poses.front(), poses.size() >= 2 ? poses[1] : poses.front(),
                       window);

@@ -99,7 +99,8 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
   out.plan = body::retrieve_motion(db, input, options.retrieval);
   body::SynthesisOptions synthesis = options.synthesis;
   if (synthesis.frame_rate == 0.0) synthesis.frame_rate = analysis.features.fps;
-  out.clip = body::synthesize_motion(db, out.plan, synthesis);
+  out.clip = body::synthesize_motion(db, out.plan, synthesis,
+                                     options.continuation ? &*options.continuation : nullptr);
   // One body frame per face frame: the features (and the face) have a frame at each end.
   if (options.synthesis.frame_rate == 0.0 && analysis.features.frame_count > 0)
     out.clip.frames.resize(u(analysis.features.frame_count), out.clip.frames.back());

@@ -1,6 +1,7 @@
 # Unit tests: synthetic BVH files written into the test's temp folder.
 orate_test(test_body
   SOURCES test_annotation.cpp test_segmentation.cpp test_motion_db.cpp test_retrieval.cpp test_synthesis.cpp
+          test_continuation.cpp
           test_gesture_pose.cpp test_gesture_library.cpp
   DEPS orate::body
   LABELS unit)

@@ -10,7 +10,10 @@
 #include <vector>
 
 #include "../motion/motion_test_support.hpp"
+#include <gtest/gtest.h>
+
 #include "orate/body/build.hpp"
+#include "orate/body/retrieval.hpp"
 #include "orate/core/error.hpp"
 #include "orate/motion/bvh.hpp"
 #include "test_data.hpp"
@@ -82,5 +85,26 @@ inline MotionDatabase build_tiny_database(const std::filesystem::path& dir) {
   write_tiny_database(dir / "takes");
   return build_motion_database(dir / "takes");
 }
+
+// A suite over the tiny database, built once per suite (in a temporary folder named by the
+// suite), with speech of a steady syllable rhythm.
+class TinyDatabaseTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string suite = ::testing::UnitTest::GetInstance()->current_test_suite()->name();
+    db_ = new MotionDatabase(build_tiny_database(orate::test::temp_dir("body_" + suite)));
+  }
+  static void TearDownTestSuite() {
+    delete db_;
+    db_ = nullptr;
+  }
+  static RetrievalInput speech(double seconds) {
+    RetrievalInput input;
+    input.duration_seconds = seconds;
+    input.onset_envelope = pulse_envelope(seconds, db_->frame_rate, 2.5);
+    return input;
+  }
+  inline static MotionDatabase* db_ = nullptr;
+};
 
 }  // namespace orate::body::test

@@ -62,21 +62,7 @@ double stroke_seconds(const MotionDatabase& db, const PlannedNode& p) {
   return planned_time(db, p, db.nodes[static_cast<std::size_t>(p.node)].stroke_frame);
 }
 
-class Retrieval : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    db_ = new MotionDatabase(test::build_tiny_database(orate::test::temp_dir("body_retrieval")));
-  }
-  static void TearDownTestSuite() { delete db_; }
-  static RetrievalInput speech(double seconds) {
-    RetrievalInput input;
-    input.duration_seconds = seconds;
-    input.onset_envelope = test::pulse_envelope(seconds, db_->frame_rate, 2.5);
-    return input;
-  }
-  static MotionDatabase* db_;
-};
-MotionDatabase* Retrieval::db_ = nullptr;
+class Retrieval : public test::TinyDatabaseTest {};
 
 TEST_F(Retrieval, PlanCoversTheSpeechAlongGraphEdges) {
   for (const double seconds : {10.0, 23.47}) {

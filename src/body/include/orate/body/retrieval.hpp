@@ -16,7 +16,8 @@
 // Method (docs/motion-db.md, "Retrieval"): a Viterbi search over (node, slot end frame). A slot
 // plays one node time-warped by one of `warp_steps` factors in [min_warp, max_warp]; consecutive
 // slots are joined only by graph edges (a take's consecutive nodes are edges of cost 0); the
-// first slot may start up to max_lead_seconds before the speech (its node picked up mid-way). The
+// first slot may start up to max_lead_seconds before the speech (its node picked up mid-way), or,
+// continuing a previous plan (start_node), starts at 0 on an edge out of that plan's last node. The
 // path minimises C = lambda_t * sum C_t + sum C_p, where C_t is the edge cost divided by the
 // database's sigma, and C_p is lambda_s * C_s for a slot holding semantic cues (C_s: a node
 // strokes once, anchored on the cue of its kind that costs least; each cue of its kind costs the
@@ -134,6 +135,15 @@ struct RetrievalOptions {
   // that node up mid-way, so a gesture for the first word (a stroke some 0.5 s after its
   // preparation starts) is already under way when the word comes. Default 0.5.
   double max_lead_seconds = 0.5;
+  // Continuation (streaming phrase by phrase): the database node that the last slot of the
+  // previous plan played. When set, the first slot starts at 0 (no lead: max_lead_seconds is not
+  // used) and holds a node that follows start_node over a graph edge (a take's next node
+  // included), that edge's cost counted as at any join (lambda_t * cost / sigma, in the first
+  // slot's transition_cost and the total). If no edge leaves start_node, or no path through the
+  // graph from its exits covers the speech, the first slot holds any node (still from 0; a
+  // warning). A node outside the database is an orate::Error. nullopt (the default): a plan of
+  // its own.
+  std::optional<int> start_node;
 };
 
 // A pause of the speech: [start_seconds, end_seconds).
@@ -151,7 +161,8 @@ struct PlannedNode {
   // those before it included): all of them, except for a last node trimmed at the speech's end
   // (or a speech shorter than any node).
   int node_frames = 0;
-  // Unweighted costs: the edge into this node / sigma (0 for the first), semantic C_s, rhythm
+  // Unweighted costs: the edge into this node / sigma (0 for the first, unless it continues
+  // RetrievalOptions::start_node: the edge from that node), semantic C_s, rhythm
   // C_r in [0, 1] (the search weighs it by the slot's seconds).
   double transition_cost = 0.0, semantic_cost = 0.0, rhythm_cost = 0.0;
   // The cue (index into RetrievalInput::cues) this node performs, if any.
@@ -191,8 +202,9 @@ struct RetrievalPlan {
 };
 
 // Throws orate::Error on a database without nodes, a non-positive duration, a cue outside the
-// speech, an envelope of the wrong length or with negative / non-finite values, or an option out
-// of range. A cue whose kind the database lacks falls back to a beat node (orate::log::warn).
+// speech, an envelope of the wrong length or with negative / non-finite values, an option out
+// of range, or a start_node outside the database. A cue whose kind the database lacks falls back
+// to a beat node (orate::log::warn).
 RetrievalPlan retrieve_motion(const MotionDatabase& db, const RetrievalInput& input,
                               const RetrievalOptions& options = {});
 

@@ -14,7 +14,8 @@
 //   (f / frame_rate - start) / warp (poses interpolated between the node's frames).
 // - Root alignment: each node after the first is moved on the ground plane and turned about the up
 //   axis (its roots' translation and rotation) so that its first frame's heading frame (hips on the
-//   ground, facing) coincides with the previous output frame's.
+//   ground, facing) coincides with the previous output frame's; so is the first node when the clip
+//   continues a previous one (SynthesisContinuation), with the blend below from its last frames.
 // - Blend (inertialization): at a join the difference between the previous node's motion
 //   extrapolated one frame (its last per-frame step repeated) and the next node's first frame
 //   (per joint: local rotation as a quaternion log, and translation), with the difference of
@@ -75,13 +76,28 @@ struct SynthesisOptions {
   double pause_ramp_seconds = 0.3;
 };
 
+// Where a continued clip goes on from (streaming phrase by phrase): the previous clip's last two
+// output frames, on db.skeleton, at the output frame rate of the clip being synthesized.
+struct SynthesisContinuation {
+  motion::Pose last;         // the previous clip's last frame
+  motion::Pose before_last;  // the frame before it (or `last` again: no velocity)
+};
+
 // The plan as a clip on db.skeleton at options.frame_rate (or db.frame_rate) with
 // round(plan.duration_seconds * frame_rate) frames (at least 1). Throws orate::Error on an empty
 // plan, a database without frames, a planned node outside the database, a non-positive or
 // non-finite warp or slot, a plan duration that is not positive, or an option out of range.
 // Root alignment and foot locking use the database's bone map (hips, upper and lower legs, feet:
 // every built database maps them); an unmapped one is an orate::Error.
+//
+// `from` (optional): the clip continues the one that ended with from->last; its first node is
+// treated as a join after that clip (root alignment onto from->last's heading frame, then the
+// inertialization from from->before_last -> from->last continued by one frame, over
+// blend_seconds), so poses, the root and their velocities run on across the two clips. Pair it
+// with RetrievalOptions::start_node = the previous plan's last node. Its poses must fit
+// db.skeleton with finite values (else orate::Error). nullptr: a clip of its own (as before).
 motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& plan,
-                               const SynthesisOptions& options = {});
+                               const SynthesisOptions& options = {},
+                               const SynthesisContinuation* from = nullptr);
 
 }  // namespace orate::body

@@ -34,6 +34,9 @@ namespace orate::pipeline {
 struct BodyOptions {
   body::RetrievalOptions retrieval;
   body::SynthesisOptions synthesis;  // frame_rate 0: the face's (analysis features) frame rate
+  // Continue a previous performance's motion (the live server's chunks): its last two frames at
+  // the output frame rate; with retrieval.start_node the node that played them (synthesis.hpp).
+  std::optional<body::SynthesisContinuation> continuation;
 };
 
 // Where a planned node's motion comes from, resolved against the database.
