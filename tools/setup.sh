@@ -25,6 +25,8 @@ packages=(
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
   # avatar: glTF/GLB/VRM (tinygltf decodes PNG/JPEG with stb; nlohmann-json3-dev is listed above)
   libtinygltf-dev libstb-dev libmeshoptimizer-dev libwebp-dev
+  # server: Boost.Beast and Boost.Asio (header-only) for HTTP and WebSocket
+  libboost-dev
   # video: H.264 (libx264) + AAC in MP4
   libavcodec-dev libavformat-dev libavutil-dev
   # text: jieba's Mandarin word dictionary (dict.txt, MIT)

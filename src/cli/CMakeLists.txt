@@ -1,5 +1,10 @@
 add_executable(orate main.cpp face_commands.cpp)
-target_link_libraries(orate PRIVATE orate::pipeline orate::avatar orate::body CLI11::CLI11)
+target_link_libraries(orate PRIVATE orate::pipeline orate::server orate::avatar orate::body CLI11::CLI11)
+# The viewer `orate serve` serves by default (cmake/OrateWeb.cmake), rebuilt with orate.
+if(TARGET orate_web)
+  target_compile_definitions(orate PRIVATE ORATE_WEB_DIR="${ORATE_WEB_DIR}")
+  add_dependencies(orate orate_web)
+endif()
 target_compile_definitions(orate PRIVATE ORATE_VERSION="${PROJECT_VERSION}")
 orate_apply_warnings(orate)
 orate_apply_sanitizers(orate)

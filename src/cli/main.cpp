@@ -30,6 +30,7 @@
 #include "orate/pipeline/render_video.hpp"
 #include "orate/render/contact_sheet.hpp"
 #include "orate/render/gl_context.hpp"
+#include "orate/server/server.hpp"
 #include "orate/speech/tts.hpp"
 #include "face_commands.hpp"
 
@@ -548,6 +549,25 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   // orate eval body MOTION.bvh --audio SPEECH [--performance perf.json] [--other other.bvh]
+  // orate serve: the live server and browser viewer (docs/protocol.md, docs/web.md)
+  server::ServerOptions serve_options;
+#ifdef ORATE_WEB_DIR
+  serve_options.web_root = ORATE_WEB_DIR;
+#endif
+  std::string serve_web;
+  auto* serve = app.add_subcommand(
+      "serve", "live: animate text and speech as they arrive, over a WebSocket, with a browser viewer");
+  serve->add_option("--host", serve_options.host,
+                    "address to listen on (127.0.0.1: this machine only; 0.0.0.0: every network)")
+      ->capture_default_str();
+  serve->add_option("--port", serve_options.port, "port [0, 65535]; 0: any free port")
+      ->capture_default_str();
+  serve->add_option("--web", serve_web, "the viewer's folder; default: the viewer built with orate");
+  serve->add_option("--max-sessions", serve_options.max_sessions,
+                    "sessions at once [1, 10000]")->capture_default_str();
+  serve->add_option("--workers", serve_options.workers,
+                    "threads making animation [1, 64]")->capture_default_str();
+
   auto* eval = app.add_subcommand("eval", "measure animation quality");
   eval->require_subcommand(1);
   std::string eval_motion, eval_performance, eval_other, eval_report;
@@ -624,6 +644,19 @@ int main(int argc, char** argv) {
                                  takes.size(), gesture_dir);
     } else if (db_info_cmd->parsed()) {
       std::cout << body::describe_motion_database(body::load_motion_database(db_input), db_input);
+    } else if (serve->parsed()) {
+      if (const char* env = std::getenv("ORATE_WEB_DIR"); env && *env) serve_options.web_root = env;
+      if (!serve_web.empty()) serve_options.web_root = serve_web;
+      if (!serve_options.web_root.empty() &&
+          !std::filesystem::is_regular_file(serve_options.web_root / "index.html"))
+        fail("serve: no viewer in '{}' (index.html is missing; see docs/web.md)",
+             serve_options.web_root.string());
+      server::Server live(serve_options);
+      // Scripts wait for this line (with --port 0 it is the only way to learn the port).
+      std::cout << fmt::format("orate serve: listening on http://{}:{}/", serve_options.host,
+                               live.port())
+                << std::endl;
+      live.run(true);
     } else if (avatar_generate->parsed()) {
       check_outputs({avatar_output}, {".glb"}, "avatar generate");
       avatar::write_default_avatar(avatar_output);
