@@ -19,6 +19,7 @@ set(ORATE_DATA_DIR "${_orate_default_data}" CACHE PATH "Folder of the shared tes
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(OrateTarget)
+include(OrateWeb)
 
 find_package(PkgConfig REQUIRED)
 find_package(fmt REQUIRED)

@@ -35,6 +35,8 @@ packages=(
   libtorch-dev libopenblas0-pthread
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 sox ffmpeg
+  # the web viewer's browser test (tests/web): headless Chromium, and a font for its page
+  chromium fonts-dejavu-core
 )
 
 if [[ "${ORATE_SKIP_APT:-0}" != 1 ]]; then
@@ -68,6 +70,14 @@ if ! grep -q "\"version\": \"$vader_version\"" "$vader_package" 2>/dev/null ||
   mkdir -p "$npm_dir"
   npm install --prefix "$npm_dir" --no-audit --no-fund --no-save "vader-sentiment@$vader_version" \
     "gltf-validator@$validator_version"
+fi
+
+# The browser viewer's npm packages (web/package-lock.json: three, esbuild, playwright-core), which
+# cmake/OrateWeb.cmake bundles the viewer with; reinstalled only when the lock file changes.
+if [[ ! -f "$root/web/node_modules/.package-lock.json" ||
+      "$root/web/package-lock.json" -nt "$root/web/node_modules/.package-lock.json" ]]; then
+  echo "setup: installing the web viewer's npm packages into web/node_modules"
+  (cd "$root/web" && npm ci --no-audit --no-fund)
 fi
 
 cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo ${ORATE_CMAKE_ARGS:-}
