@@ -28,6 +28,7 @@ avatar::Avatar load_default_avatar() {
   // Written through a temporary file and renamed, so a process running beside this one reads
   // either no file or a whole one.
   avatar::write_default_avatar(file);
+  prune_cache(file, "default-avatar-", ".glb");
   return avatar::load_avatar(file);
 }
 

@@ -4,9 +4,12 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <mutex>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "orate/body/build.hpp"
 #include "orate/body/gesture_realiser.hpp"
@@ -66,6 +69,24 @@ body::MotionDatabase build_gesture_database(std::string_view library_json, std::
   return body::build_motion_database(dir, build);
 }
 
+void prune_cache(const fs::path& kept, std::string_view prefix, std::string_view extension) {
+  std::error_code error;
+  std::vector<std::pair<fs::file_time_type, fs::path>> others;
+  for (const fs::directory_entry& entry : fs::directory_iterator(kept.parent_path(), error)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.path() == kept || !name.starts_with(prefix) || !name.ends_with(extension) ||
+        !entry.is_regular_file(error))
+      continue;
+    others.emplace_back(entry.last_write_time(error), entry.path());
+  }
+  if (others.size() < kKeptCacheFiles) return;
+  std::sort(others.begin(), others.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t i = kKeptCacheFiles - 1; i < others.size(); ++i) {
+    fs::remove(others[i].second, error);
+    if (!error) log::info("cache: removed {}, made by another build", others[i].second.string());
+  }
+}
+
 const body::MotionDatabase& default_motion_database() {
   static std::once_flag once;
   static std::optional<body::MotionDatabase> db;
@@ -89,6 +110,7 @@ const body::MotionDatabase& default_motion_database() {
     fs::create_directories(*dir, error);
     try {
       body::save_motion_database(cached, *db);
+      prune_cache(cached, "gestures-", ".omdb");
     } catch (const Error& e) {
       log::info("default motion database: not cached ({})", e.what());
     }

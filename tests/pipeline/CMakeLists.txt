@@ -1,2 +1,2 @@
-orate_test(test_pipeline SOURCES test_analyze.cpp test_body.cpp test_avatar_animation.cpp
+orate_test(test_pipeline SOURCES test_analyze.cpp test_body.cpp test_avatar_animation.cpp test_cache.cpp
   DEPS orate::pipeline LABELS integration)

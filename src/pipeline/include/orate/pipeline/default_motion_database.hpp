@@ -28,4 +28,12 @@ body::MotionDatabase build_gesture_database(std::string_view library_json, std::
 // The folder orate caches built defaults in; nullopt when no home or cache folder is known.
 std::optional<std::filesystem::path> cache_directory();
 
+// Cached defaults of other builds (other fingerprints) pile up as orate changes: once `kept` is
+// written, of the files beside it whose names start with `prefix` and end with `extension`, all
+// but the kKeptCacheFiles newest (by write time; `kept` always stays) are removed. Files that
+// cannot be removed are left; nothing throws.
+inline constexpr std::size_t kKeptCacheFiles = 3;
+void prune_cache(const std::filesystem::path& kept, std::string_view prefix,
+                 std::string_view extension);
+
 }  // namespace orate::pipeline
