@@ -48,9 +48,9 @@ struct LiveSession::Job {
   std::string utterance;
   std::string text;
   bool markup = true;
-  std::optional<audio::AudioBuffer> audio;
+  std::shared_ptr<const audio::AudioBuffer> audio;  // client speech (shared, not copied)
   std::string language;
-  std::optional<Slot> before, before2;  // frames start - 1 and start - 2
+  std::optional<Slot> before, before2;  // frames start - 1 and start - 2 (filled by work())
 };
 
 struct LiveSession::Chunk {
@@ -108,7 +108,7 @@ void LiveSession::say(const std::string& id, const std::string& text, bool marku
   Utterance utterance;
   utterance.id = id;
   for (std::string& piece : split_utterance(text, markup))
-    utterance.pieces.push_back({std::move(piece), markup, std::nullopt, ""});
+    utterance.pieces.push_back({std::move(piece), markup, nullptr, ""});
   std::lock_guard lock(mutex_);
   enqueue(std::move(utterance), "say", now);
 }
@@ -130,7 +130,8 @@ void LiveSession::speak(const std::string& id, audio::AudioBuffer audio,
   std::lock_guard lock(mutex_);
   Utterance utterance;
   utterance.id = id;
-  utterance.pieces.push_back({transcript, false, std::move(audio), language});
+  utterance.pieces.push_back(
+      {transcript, false, std::make_shared<const audio::AudioBuffer>(std::move(audio)), language});
   enqueue(std::move(utterance), "audio", now);
 }
 
@@ -151,7 +152,9 @@ void LiveSession::stream_audio(const std::string& id, audio::AudioBuffer piece,
     enqueue(std::move(utterance), "audio", now);
     open = &queue_.back();
   }
-  if (!piece.samples.empty()) open->pieces.push_back({"", false, std::move(piece), language});
+  if (!piece.samples.empty())
+    open->pieces.push_back(
+        {"", false, std::make_shared<const audio::AudioBuffer>(std::move(piece)), language});
   open->open = !last;
 }
 
@@ -173,21 +176,24 @@ void LiveSession::interrupt(double now) {
   playing_.clear();
   // Keep the next two frames (the idle chunk continues from them), drop the rest.
   const std::int64_t cut = next_index_ + 2;
-  const std::int64_t end = buffer_first_ + static_cast<std::int64_t>(buffer_.size());
+  const std::int64_t end = end_index();
   if (end > cut) buffer_.resize(u(cut - buffer_first_));
   for (Slot& s : buffer_) s.frame.utterance.clear();
   std::erase_if(audio_, [&](const LiveAudio& a) { return a.time >= now; });
 }
 
 const LiveSession::Slot* LiveSession::slot(std::int64_t index) const {
-  if (index < buffer_first_ || index >= buffer_first_ + static_cast<std::int64_t>(buffer_.size()))
-    return nullptr;
+  if (index < buffer_first_ || index >= end_index()) return nullptr;
   return &buffer_[u(index - buffer_first_)];
+}
+
+std::int64_t LiveSession::end_index() const {
+  return buffer_first_ + static_cast<std::int64_t>(buffer_.size());
 }
 
 std::optional<LiveSession::Job> LiveSession::plan_job(double now) const {
   const double fps = options_.fps;
-  const std::int64_t end = buffer_first_ + static_cast<std::int64_t>(buffer_.size());
+  const std::int64_t end = end_index();
   const double buffered = d(end) / fps - now;  // seconds of frames ahead of the clock
   Job job;
   job.generation = generation_;
@@ -231,8 +237,6 @@ std::optional<LiveSession::Job> LiveSession::plan_job(double now) const {
     job.kind = Job::Kind::idle;
     if (active_ && last && last->frame.utterance == active_->id) job.utterance = active_->id;
   }
-  if (const Slot* s = slot(job.start - 1)) job.before = *s;
-  if (const Slot* s = slot(job.start - 2)) job.before2 = *s;
   return job;
 }
 
@@ -243,7 +247,7 @@ std::optional<double> LiveSession::work_deadline(double now) const {
   const std::optional<Job> job = plan_job(now);
   if (!job) return std::nullopt;
   if (job->first_piece) return now;
-  return d(buffer_first_ + static_cast<std::int64_t>(buffer_.size())) / options_.fps;
+  return d(end_index()) / options_.fps;
 }
 
 LiveSession::Chunk LiveSession::make_chunk(const Job& job) const {
@@ -260,7 +264,7 @@ LiveSession::Chunk LiveSession::make_chunk(const Job& job) const {
     request.analyze.language = job.language.empty() ? options_.language : job.language;
     request.analyze.tts = options_.tts;
     if (job.audio) {
-      request.analyze.audio = job.audio;
+      request.analyze.audio = *job.audio;
       request.analyze.text_name = "the transcript";
       request.analyze.markup = false;
     } else {
@@ -331,7 +335,7 @@ void LiveSession::commit(const Job& job, Chunk chunk) {
   const double fps = options_.fps;
   if (job.kind == Job::Kind::piece)
     piece_seconds_ = 0.7 * piece_seconds_ + 0.3 * std::min(chunk.seconds, 1.0);
-  const std::int64_t end = buffer_first_ + static_cast<std::int64_t>(buffer_.size());
+  const std::int64_t end = end_index();
   // Idle made while a piece came in before it is stale.
   if (job.kind == Job::Kind::idle && job.start != end) return;
   // Too late for its planned frame: it starts at the next one to send (a splice blends it on).
@@ -391,10 +395,6 @@ void LiveSession::commit(const Job& job, Chunk chunk) {
   ++chunks_;
 }
 
-void LiveSession::fail_utterance(const std::string& id, const std::string& message, double now) {
-  events_.push_back({id, "failed", now, 0.0, message});
-}
-
 void LiveSession::work(double now) {
   std::optional<Job> job;
   {
@@ -402,6 +402,8 @@ void LiveSession::work(double now) {
     job = plan_job(now);
     if (!job) return;
     (job->kind == Job::Kind::piece ? piece_busy_ : idle_busy_) = true;
+    if (const Slot* s = slot(job->start - 1)) job->before = *s;
+    if (const Slot* s = slot(job->start - 2)) job->before2 = *s;
     // The utterance becomes the active one as its first piece is made.
     if (job->first_piece) {
       active_ = std::move(queue_.front());
@@ -427,7 +429,7 @@ void LiveSession::work(double now) {
   }
   if (!error.empty()) {
     log::warn("live: utterance '{}' failed: {}", job->utterance, error);
-    fail_utterance(job->utterance, error, now);
+    events_.push_back({job->utterance, "failed", now, 0.0, error});
     if (active_ && active_->id == job->utterance) active_.reset();
     return;
   }

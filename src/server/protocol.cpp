@@ -212,11 +212,9 @@ std::string ready_json(const LiveSession& session, const std::string& id) {
     out["unmapped_targets"] = session.unmapped_targets();
   }
   json& offsets = out["offsets"] = json::array();
-  for (const auto& o : session.joint_offsets()) {
-    std::string text;
-    append_array(text, o);
-    offsets.push_back(json::parse(text));
-  }
+  const auto rounded = [](float v) { return std::round(static_cast<double>(v) * 1e4) / 1e4; };
+  for (const auto& o : session.joint_offsets())
+    offsets.push_back({rounded(o[0]), rounded(o[1]), rounded(o[2])});
   out["limits"] = {{"message_bytes", kMaxMessageBytes},
                    {"say_bytes", kMaxSayBytes},
                    {"queued_utterances", kMaxQueuedUtterances},

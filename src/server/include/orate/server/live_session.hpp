@@ -159,7 +159,7 @@ class LiveSession {
   struct Piece {
     std::string text;  // the text to say, or the transcript of `audio` (may be empty)
     bool markup = true;
-    std::optional<audio::AudioBuffer> audio;
+    std::shared_ptr<const audio::AudioBuffer> audio;
     std::string language;
   };
   struct Utterance {
@@ -171,11 +171,11 @@ class LiveSession {
   struct Job;
 
   void enqueue(Utterance utterance, std::string_view what, double now);
+  std::int64_t end_index() const;                  // one past the last frame made; mutex_ held
   std::optional<Job> plan_job(double now) const;  // with mutex_ held
   Chunk make_chunk(const Job& job) const;        // no lock
   void commit(const Job& job, Chunk chunk);     // with mutex_ held
   const Slot* slot(std::int64_t index) const;   // with mutex_ held
-  void fail_utterance(const std::string& id, const std::string& message, double now);
 
   const body::MotionDatabase& db_;
   LiveOptions options_;
