@@ -2,6 +2,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <fmt/format.h>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -244,6 +245,7 @@ Recording make_recording(std::string name, const audio::AudioBuffer& audio,
     fail("{}: no speech in the audio (every frame is below {} dBFS)", name, kSpeechFloorDb);
   Recording r;
   r.name = std::move(name);
+  r.source = r.name;
   r.has_phonemes = phonemes != nullptr;
   r.inputs = face::make_lip_inputs(features, phonemes);
   // The target is sampled at the feature frames; frames past either end are dropped.
@@ -260,7 +262,75 @@ Recording make_recording(std::string name, const audio::AudioBuffer& audio,
   return r;
 }
 
-std::vector<Recording> read_facegood(const fs::path& dir, const face::LipModelConfig& config) {
+SpeedCopy speed_perturb(const audio::AudioBuffer& audio, const face::FaceTrack& track,
+                        const speech::SpeechTrack* phonemes, double factor) {
+  if (!(factor >= 0.5 && factor <= 2.0))
+    fail("speed perturbation: factor {} out of [0.5, 2]", factor);
+  if (audio.sample_rate <= 0 || track.fps <= 0)
+    fail("speed perturbation: the audio or the face track has no rate");
+  SpeedCopy copy;
+  // Read at a rate `factor` times the real one, then resampled back: faster and higher.
+  auto relabelled = audio;
+  relabelled.sample_rate = static_cast<int>(std::lround(audio.sample_rate * factor));
+  copy.audio = audio::resample(relabelled, audio.sample_rate);
+  const double scale = static_cast<double>(relabelled.sample_rate) / audio.sample_rate;
+  const int frames = static_cast<int>(std::floor(track.frame_count / scale + 1e-9));
+  copy.track = face::FaceTrack::neutral(track.fps, frames, track.has_rotations(),
+                                        track.start_time / scale);
+  for (int i = 0; i < frames; ++i) {
+    const Seconds t = track.start_time + i * scale / track.fps;
+    for (int c = 0; c < face::kBlendShapeCount; ++c) {
+      auto shape = static_cast<face::BlendShape>(c);
+      copy.track.set(i, shape, track.sample(shape, t));
+    }
+    if (track.has_rotations())
+      for (int r = 0; r < face::kRotationCount; ++r) {
+        // Rotations (head, eyes) are held at the nearest source frame.
+        int j = std::clamp(static_cast<int>(std::lround(i * scale)), 0, track.frame_count - 1);
+        copy.track.rotations[static_cast<std::size_t>(i) * face::kRotationCount +
+                             static_cast<std::size_t>(r)] =
+            track.rotations[static_cast<std::size_t>(j) * face::kRotationCount +
+                            static_cast<std::size_t>(r)];
+      }
+  }
+  if (phonemes) {
+    copy.phonemes = *phonemes;
+    copy.phonemes.audio = {};
+    for (auto& p : copy.phonemes.phonemes) {
+      p.start /= scale;
+      p.end /= scale;
+    }
+    for (auto& w : copy.phonemes.words) {
+      w.start /= scale;
+      w.end /= scale;
+    }
+  }
+  return copy;
+}
+
+namespace {
+
+// A captured recording and its speed-perturbed copies.
+void add_with_copies(std::vector<Recording>& out, const std::string& name,
+                     const audio::AudioBuffer& audio, const face::FaceTrack& track,
+                     const speech::SpeechTrack* phonemes, const face::LipModelConfig& config,
+                     std::span<const double> speeds) {
+  out.push_back(make_recording(name, audio, track, phonemes, config));
+  for (double factor : speeds) {
+    if (!(factor >= 0.5 && factor <= 2.0) || factor == 1.0)
+      fail("speed perturbation: factor {} must be in [0.5, 2] and not 1", factor);
+    auto copy = speed_perturb(audio, track, phonemes, factor);
+    auto r = make_recording(fmt::format("{}@{:.2f}x", name, factor), copy.audio, copy.track,
+                            phonemes ? &copy.phonemes : nullptr, config);
+    r.source = name;
+    out.push_back(std::move(r));
+  }
+}
+
+}  // namespace
+
+std::vector<Recording> read_facegood(const fs::path& dir, const face::LipModelConfig& config,
+                                     std::span<const double> speeds) {
   if (!fs::is_directory(dir / "bs_value") || !fs::is_directory(dir / "wav"))
     fail("{}: not a FACEGOOD folder (needs bs_value/ and wav/)", dir.string());
   std::vector<std::string> takes;
@@ -275,8 +345,8 @@ std::vector<Recording> read_facegood(const fs::path& dir, const face::LipModelCo
   for (const auto& take : takes) {
     auto wav = dir / "wav" / (take + ".wav");
     if (!fs::exists(wav)) fail("{}: missing (the audio of bs_value_{}.npy)", wav.string(), take);
-    out.push_back(make_recording("facegood/" + take, audio::load_audio(wav),
-                                 read_facegood_track(dir, take), nullptr, config));
+    add_with_copies(out, "facegood/" + take, audio::load_audio(wav),
+                    read_facegood_track(dir, take), nullptr, config, speeds);
   }
   return out;
 }
@@ -303,7 +373,8 @@ face::FaceTrack read_livelink_capture(const fs::path& csv) {
 }
 
 std::vector<Recording> read_livelink_folder(const fs::path& dir,
-                                            const face::LipModelConfig& config) {
+                                            const face::LipModelConfig& config,
+                                            std::span<const double> speeds) {
   std::vector<Recording> out;
   for (const auto& csv : livelink_captures(dir)) {
     auto wav = fs::path(csv).replace_extension(".wav");
@@ -312,8 +383,8 @@ std::vector<Recording> read_livelink_folder(const fs::path& dir,
     auto alignment = fs::path(csv).replace_extension(".json");
     std::optional<speech::SpeechTrack> phonemes;
     if (fs::exists(alignment)) phonemes = read_alignment_phonemes(alignment);
-    out.push_back(make_recording("livelink/" + csv.stem().string(), audio::load_audio(wav), track,
-                                 phonemes ? &*phonemes : nullptr, config));
+    add_with_copies(out, "livelink/" + csv.stem().string(), audio::load_audio(wav), track,
+                    phonemes ? &*phonemes : nullptr, config, speeds);
   }
   return out;
 }
@@ -369,26 +440,47 @@ std::vector<Recording> synthetic_corpus(const face::LipModelConfig& config,
 Split split_by_recording(std::vector<Recording> recordings, const std::vector<std::string>& names,
                          double fraction, std::uint64_t seed) {
   if (!(fraction >= 0.0 && fraction < 1.0)) fail("validation fraction {} out of [0, 1)", fraction);
-  Split split;
+  // The originals decide; copies follow their source into training, or are dropped.
+  std::vector<std::string> sources;
+  for (const auto& r : recordings)
+    if (r.source.empty() || r.source == r.name) sources.push_back(r.name);
+  std::vector<std::string> validating;
   if (!names.empty()) {
     for (const auto& n : names)
-      if (std::none_of(recordings.begin(), recordings.end(),
-                       [&](const Recording& r) { return r.name == n; }))
+      if (std::find(sources.begin(), sources.end(), n) == sources.end())
         fail("validation recording '{}' is not among the training data", n);
-    for (auto& r : recordings)
-      (std::find(names.begin(), names.end(), r.name) != names.end() ? split.validation
-                                                                    : split.train)
-          .push_back(std::move(r));
-    return split;
+    validating = names;
+  } else {
+    std::mt19937_64 rng(seed);
+    std::shuffle(sources.begin(), sources.end(), rng);
+    std::size_t n_validation =
+        static_cast<std::size_t>(std::round(fraction * static_cast<double>(sources.size())));
+    if (fraction > 0.0 && sources.size() >= 2) n_validation = std::max<std::size_t>(n_validation, 1);
+    validating.assign(sources.begin(), sources.begin() + static_cast<long>(n_validation));
   }
-  std::mt19937_64 rng(seed);
-  std::shuffle(recordings.begin(), recordings.end(), rng);
-  std::size_t n_validation =
-      static_cast<std::size_t>(std::round(fraction * static_cast<double>(recordings.size())));
-  if (fraction > 0.0 && recordings.size() >= 2)
-    n_validation = std::max<std::size_t>(n_validation, 1);
+  auto validates = [&](const std::string& n) {
+    return std::find(validating.begin(), validating.end(), n) != validating.end();
+  };
+  // Originals first, in the shuffled order when the split was drawn (as it has always listed
+  // them), then the copies of training recordings.
+  auto original = [&](std::size_t i) {
+    return recordings[i].source.empty() || recordings[i].source == recordings[i].name;
+  };
+  std::vector<std::size_t> order;
+  if (names.empty()) {
+    for (const auto& n : sources)
+      for (std::size_t i = 0; i < recordings.size(); ++i)
+        if (original(i) && recordings[i].name == n) order.push_back(i);
+  } else {
+    for (std::size_t i = 0; i < recordings.size(); ++i)
+      if (original(i)) order.push_back(i);
+  }
   for (std::size_t i = 0; i < recordings.size(); ++i)
-    (i < n_validation ? split.validation : split.train).push_back(std::move(recordings[i]));
+    if (!original(i) && !validates(recordings[i].source)) order.push_back(i);
+  Split split;
+  for (auto i : order)
+    (original(i) && validates(recordings[i].name) ? split.validation : split.train)
+        .push_back(std::move(recordings[i]));
   return split;
 }
 

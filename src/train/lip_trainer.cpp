@@ -111,15 +111,31 @@ Batch make_batch(const std::vector<Window>& windows, int frames, const face::Lip
 // Equation 1 of the paper: per-frame Euclidean distance of the shapes plus that of the
 // frame-to-frame velocities, averaged over frames. Channels are weighted by `channel_weight`
 // (1 / their spread in the training targets), so a channel that moves little (a smile in lip
-// capture) counts as much as the jaw instead of drowning in its error.
+// capture) counts as much as the jaw instead of drowning in its error. Plus correlation_weight
+// times the mean of 1 - Pearson r over the channels that move in the batch (TrainOptions).
 torch::Tensor lip_loss(const torch::Tensor& predicted, const torch::Tensor& target,
-                       const torch::Tensor& channel_weight, double motion_weight) {
+                       const torch::Tensor& channel_weight, double motion_weight,
+                       double correlation_weight) {
   constexpr double kEpsilon = 1e-8;  // keeps the norm's gradient finite at zero
   auto shape = (((predicted - target) * channel_weight).square().sum(-1) + kEpsilon).sqrt().mean();
   auto dp = predicted.index({Slice(), Slice(1)}) - predicted.index({Slice(), Slice(0, -1)});
   auto dt = target.index({Slice(), Slice(1)}) - target.index({Slice(), Slice(0, -1)});
   auto motion = (((dp - dt) * channel_weight).square().sum(-1) + kEpsilon).sqrt().mean();
-  return shape + motion_weight * motion;
+  auto loss = shape + motion_weight * motion;
+  if (correlation_weight > 0) {
+    // Per channel over every frame of the batch; channels that hardly move in it are left out.
+    constexpr double kMinSpread = 1e-3;
+    auto p = predicted.reshape({-1, predicted.size(-1)});
+    auto t = target.reshape({-1, target.size(-1)});
+    auto pc = p - p.mean(0, true), tc = t - t.mean(0, true);
+    auto t_spread = tc.square().mean(0).sqrt();
+    auto r = (pc * tc).mean(0) / ((pc.square().mean(0) + 1e-8).sqrt() * (t_spread + 1e-8));
+    auto moving = (t_spread > kMinSpread).to(torch::kFloat32);
+    auto count = moving.sum();
+    if (count.item<double>() > 0)
+      loss = loss + correlation_weight * ((1 - r) * moving).sum() / count;
+  }
+  return loss;
 }
 
 void check_options(const TrainOptions& o) {
@@ -129,6 +145,7 @@ void check_options(const TrainOptions& o) {
   check_option("train face", "window_frames", o.window_frames, 8, 10000);
   check_option("train face", "learning_rate", o.learning_rate, 1e-7, 1);
   check_option("train face", "motion_weight", o.motion_weight, 0, 100);
+  check_option("train face", "correlation_weight", o.correlation_weight, 0, 100);
   check_option("train face", "phoneme_dropout", o.phoneme_dropout, 0, 1);
   check_option("train face", "audio_dropout", o.audio_dropout, 0, 1);
   check_option("train face", "eval_every", o.eval_every, 1, 1e6);
@@ -201,7 +218,8 @@ face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
     auto batch_loss = [&](const std::vector<Window>& part) {
       std::vector<bool> no(part.size(), false);
       auto b = make_batch(part, frames, config, no, no, silence);
-      return lip_loss(net(b.audio, b.phonemes), b.targets, channel_weight, options.motion_weight)
+      return lip_loss(net(b.audio, b.phonemes), b.targets, channel_weight, options.motion_weight,
+                      options.correlation_weight)
           .item<double>();
     };
     double loss = detail::mean_loss_in_batches(validation_windows, batch_loss);
@@ -230,7 +248,8 @@ face::LipModelWeights train_lip_model(const std::vector<Recording>& train,
     auto batch = make_batch(windows, frames, config, drop_phonemes, drop_audio, silence);
     optimizer.zero_grad();
     auto loss = lip_loss(net(batch.audio, batch.phonemes, options.input_noise, options.dropout),
-                         batch.targets, channel_weight, options.motion_weight);
+                         batch.targets, channel_weight, options.motion_weight,
+                         options.correlation_weight);
     loss.backward();
     torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
     optimizer.step();

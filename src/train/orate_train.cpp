@@ -213,6 +213,20 @@ int main(int argc, char** argv) {
   face_cmd
       ->add_option("--motion-weight", options.motion_weight, "weight of the velocity term [0, 100]")
       ->capture_default_str();
+  face_cmd
+      ->add_option("--correlation-weight", options.correlation_weight,
+                   "weight of the per-channel correlation term [0, 100]")
+      ->capture_default_str();
+  std::vector<double> speeds = {0.9, 1.1};
+  bool no_speed_perturb = false;
+  face_cmd
+      ->add_option("--speed-perturb", speeds,
+                   "speed factors of the extra training copies of each FACEGOOD or Live Link "
+                   "recording, each in [0.5, 2] (comma-separated)")
+      ->delimiter(',')
+      ->capture_default_str();
+  face_cmd->add_flag("--no-speed-perturb", no_speed_perturb,
+                     "train on the captured recordings at their own speed only");
   face_cmd->add_option("--report", report_file, "also write the training report as JSON");
   face_cmd->add_flag("-v,--verbose", verbose, "log every validation pass");
   face_cmd->add_option("-o,--output", output, "the weights file (.olip)")->required();
@@ -232,18 +246,23 @@ int main(int argc, char** argv) {
     options.verbose = verbose;
     AtomicOutput probe(output);
     auto config = train::default_lip_config();
+    if (no_speed_perturb) speeds.clear();
+    std::string perturbed;
+    for (double f : speeds)
+      perturbed += fmt::format("{}{:.2f}x", perturbed.empty() ? " (with copies at " : ", ", f);
+    if (!perturbed.empty()) perturbed += " speed)";
     std::vector<train::Recording> recordings;
     auto add = [&recordings](std::vector<train::Recording> more) {
       for (auto& r : more) recordings.push_back(std::move(r));
     };
     std::vector<std::string> sources;
     if (!facegood.empty()) {
-      add(train::read_facegood(facegood, config));
-      sources.push_back("FACEGOOD pairs in " + facegood);
+      add(train::read_facegood(facegood, config, speeds));
+      sources.push_back("FACEGOOD pairs in " + facegood + perturbed);
     }
     for (const auto& dir : livelink) {
-      add(train::read_livelink_folder(dir, config));
-      sources.push_back("Live Link Face recordings in " + dir);
+      add(train::read_livelink_folder(dir, config, speeds));
+      sources.push_back("Live Link Face recordings in " + dir + perturbed);
     }
     if (synthetic) {
       train::SyntheticOptions synthetic_options;
@@ -255,10 +274,11 @@ int main(int argc, char** argv) {
     if (recordings.empty())
       fail("train face: no training data (give --facegood, --livelink or --synthetic)");
     for (const auto& h : holdout) {
-      auto it = std::find_if(recordings.begin(), recordings.end(),
-                             [&](const train::Recording& r) { return r.name == h; });
-      if (it == recordings.end()) fail("train face: --holdout '{}' is not among the recordings", h);
-      recordings.erase(it);
+      // The recording and its speed-perturbed copies.
+      auto removed = std::erase_if(recordings, [&](const train::Recording& r) {
+        return r.name == h || r.source == h;
+      });
+      if (removed == 0) fail("train face: --holdout '{}' is not among the recordings", h);
     }
     auto split = train::split_by_recording(std::move(recordings), validation, validation_fraction,
                                            options.seed);

@@ -56,6 +56,19 @@ std::vector<train::Recording> tiny_corpus() {
   return train::synthetic_corpus(config, options);
 }
 
+// A Live Link capture take1.csv (jaw ramps, timecodes at 13:00 as Live Link writes times of day)
+// with its speech in take1.wav; returns the face track written.
+face::FaceTrack write_livelink_take(const std::filesystem::path& dir) {
+  auto speech = speech::synthesize("Bob bought a big map.", {});
+  auto face = face::FaceTrack::neutral(30, static_cast<int>(speech.audio.duration() * 30));
+  for (int i = 0; i < face.frame_count; ++i)
+    face.set(i, face::BlendShape::jawOpen, 0.5f * static_cast<float>(i % 10) / 10.0f);
+  face.start_time = 13 * 3600.0;
+  face::write_livelink_csv(dir / "take1.csv", face);
+  audio::write_wav(dir / "take1.wav", speech.audio);
+  return face;
+}
+
 }  // namespace
 
 TEST(Npy, ReadsPython2StyleShapes) {
@@ -131,13 +144,7 @@ TEST(TrainingData, RefusesAFolderWithoutAudio) {
 
 TEST(TrainingData, ReadsALiveLinkFolder) {
   auto dir = test::temp_dir("livelink-folder");
-  auto speech = speech::synthesize("Bob bought a big map.", {});
-  auto face = face::FaceTrack::neutral(30, static_cast<int>(speech.audio.duration() * 30));
-  for (int i = 0; i < face.frame_count; ++i)
-    face.set(i, face::BlendShape::jawOpen, 0.5f * static_cast<float>(i % 10) / 10.0f);
-  face.start_time = 13 * 3600.0;  // Live Link writes times of day
-  face::write_livelink_csv(dir / "take1.csv", face);
-  audio::write_wav(dir / "take1.wav", speech.audio);
+  auto face = write_livelink_take(dir);
   auto recordings = train::read_livelink_folder(dir, train::default_lip_config());
   ASSERT_EQ(recordings.size(), 1u);
   const auto& r = recordings[0];
@@ -173,6 +180,82 @@ TEST(TrainingData, SplitsByRecording) {
   ASSERT_EQ(a.validation.size(), 2u);
   EXPECT_EQ(a.validation[0].name, b.validation[0].name);  // the seed fixes it
   EXPECT_THROW(train::split_by_recording(recordings, {"nope"}, 0.2, 1), Error);
+}
+
+TEST(TrainingData, SpeedPerturbationRetimesAudioFaceAndPhonemes) {
+  audio::AudioBuffer tone;
+  tone.samples.resize(16000);
+  for (std::size_t i = 0; i < tone.samples.size(); ++i)
+    tone.samples[i] =
+        0.5f * static_cast<float>(std::sin(2 * M_PI * 200.0 * static_cast<double>(i) / 16000.0));
+  auto face = face::FaceTrack::neutral(30, 30);
+  for (int i = 0; i < 30; ++i)
+    face.set(i, face::BlendShape::jawOpen, static_cast<float>(i) / 30.0f);
+  speech::SpeechTrack phonemes;
+  phonemes.phonemes.push_back({speech::Phoneme{"B"}, 0.0, 0.5});
+  phonemes.phonemes.push_back({speech::Phoneme{"AA"}, 0.5, 1.0});
+  auto copy = train::speed_perturb(tone, face, &phonemes, 1.25);
+  EXPECT_EQ(copy.audio.sample_rate, 16000);
+  EXPECT_NEAR(copy.audio.duration(), 0.8, 0.002);
+  ASSERT_EQ(copy.track.frame_count, 24);
+  // Frame i shows the original's pose at 1.25 i / 30 s.
+  EXPECT_NEAR(copy.track.at(8, face::BlendShape::jawOpen), 10 / 30.0f, 1e-5f);
+  EXPECT_NEAR(copy.phonemes.phonemes[0].end, 0.4, 1e-9);
+  EXPECT_NEAR(copy.phonemes.phonemes[1].end, 0.8, 1e-9);
+  // Pitch rises with tempo: the 200 Hz tone is now 250 Hz (zero crossings over the middle).
+  int crossings = 0;
+  for (std::size_t i = 2001; i < 10800; ++i)
+    crossings += (copy.audio.samples[i - 1] < 0) != (copy.audio.samples[i] < 0);
+  EXPECT_NEAR(crossings / (2.0 * 8799 / 16000.0), 250.0, 3.0);
+  try {
+    train::speed_perturb(tone, face, nullptr, 3.0);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "speed perturbation: factor 3 out of [0.5, 2]");
+  }
+}
+
+TEST(TrainingData, ReadersAddSpeedCopiesThatTheSplitKeepsWithTheirSource) {
+  auto dir = test::temp_dir("livelink-speeds");
+  write_livelink_take(dir);
+  const std::vector<double> speeds = {0.9, 1.1};
+  auto recordings = train::read_livelink_folder(dir, train::default_lip_config(), speeds);
+  ASSERT_EQ(recordings.size(), 3u);
+  EXPECT_EQ(recordings[1].name, "livelink/take1@0.90x");
+  EXPECT_EQ(recordings[1].source, "livelink/take1");
+  EXPECT_EQ(recordings[0].source, "livelink/take1");
+  EXPECT_NEAR(recordings[1].inputs.frame_count, recordings[0].inputs.frame_count / 0.9, 2);
+  EXPECT_NEAR(recordings[2].inputs.frame_count, recordings[0].inputs.frame_count / 1.1, 2);
+  const std::vector<double> bad = {1.0};
+  try {
+    train::read_livelink_folder(dir, train::default_lip_config(), bad);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "speed perturbation: factor 1 must be in [0.5, 2] and not 1");
+  }
+
+  // Copies follow their source into training, and are dropped with a validation source.
+  std::vector<train::Recording> set(7);
+  for (int i = 0; i < 5; ++i) set[static_cast<std::size_t>(i)].name = "r" + std::to_string(i);
+  set[5].name = "r1@0.90x", set[5].source = "r1";
+  set[6].name = "r3@0.90x", set[6].source = "r3";
+  auto named = train::split_by_recording(set, {"r3"}, 0.2, 1);
+  ASSERT_EQ(named.validation.size(), 1u);
+  EXPECT_EQ(named.validation[0].name, "r3");
+  ASSERT_EQ(named.train.size(), 5u);
+  EXPECT_EQ(named.train.back().name, "r1@0.90x");
+  EXPECT_THROW(train::split_by_recording(set, {"r1@0.90x"}, 0.2, 1), Error);
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    auto drawn = train::split_by_recording(set, {}, 0.4, seed);
+    ASSERT_EQ(drawn.validation.size(), 2u);
+    for (const auto& v : drawn.validation) {
+      EXPECT_EQ(v.name.find('@'), std::string::npos);
+      for (const auto& t : drawn.train) EXPECT_NE(t.source, v.name);
+    }
+    EXPECT_EQ(drawn.train.size() + drawn.validation.size(),
+              5u + (drawn.validation[0].name != "r1" && drawn.validation[1].name != "r1") +
+                  (drawn.validation[0].name != "r3" && drawn.validation[1].name != "r3"));
+  }
 }
 
 // A short smoke training (what CI runs): the loss falls, the weights load in the runtime, and the
@@ -221,6 +304,9 @@ TEST(LipTraining, RefusesBadOptionsAndShortData) {
   auto corpus = tiny_corpus();
   train::TrainOptions options;
   options.batch_size = 0;
+  EXPECT_THROW(train::train_lip_model(corpus, {}, train::default_lip_config(), options), Error);
+  options = {};
+  options.correlation_weight = -1;
   EXPECT_THROW(train::train_lip_model(corpus, {}, train::default_lip_config(), options), Error);
   options = {};
   options.window_frames = 5000;

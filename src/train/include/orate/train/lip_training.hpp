@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "orate/audio/audio.hpp"
 #include "orate/face/face_track.hpp"
 #include "orate/face/lip_model.hpp"
 #include "orate/speech/tts.hpp"
@@ -31,6 +32,8 @@ namespace orate::train {
 // One training example: the model's inputs and the target channels (config.outputs) per frame.
 struct Recording {
   std::string name;            // unique: the split and the messages use it
+  std::string source;          // what it was made from: its own name (or empty) for an
+                               // original, the original's name for a speed-perturbed copy
   face::LipInputs inputs;      // raw features; phonemes all 0 when the recording has none
   std::vector<float> targets;  // inputs.frame_count x outputs, frame-major, in [0, 1]
   bool has_phonemes = false;
@@ -47,17 +50,33 @@ struct NpyMatrix {
 NpyMatrix read_npy(const std::filesystem::path& file);
 NpyMatrix parse_npy(const std::string& bytes, const std::string& source);
 
+// Speed perturbation, as speech recognisers are trained with: the audio played `factor` times
+// faster (tempo and pitch together), the face track and the phonemes (when given) retimed to
+// match. A few minutes of capture so become several speakers and rates. factor in [0.5, 2].
+struct SpeedCopy {
+  audio::AudioBuffer audio;
+  face::FaceTrack track;
+  speech::SpeechTrack phonemes;  // empty when none were given
+};
+SpeedCopy speed_perturb(const audio::AudioBuffer& audio, const face::FaceTrack& track,
+                        const speech::SpeechTrack* phonemes, double factor);
+
+// The captured-data readers add, after each recording, one speed-perturbed copy per factor in
+// `speeds` (each in [0.5, 2] and not 1), named "NAME@0.90x" with source NAME.
+
 // Pairs bs_value/bs_value_X.npy with wav/X.wav in `dir`, columns named by doc_bsname.txt (its first
 // line is the count), mapped by arkit_mapping_from_xlsx.csv. Recordings are named "facegood/X".
 std::vector<Recording> read_facegood(const std::filesystem::path& dir,
-                                     const face::LipModelConfig& config);
+                                     const face::LipModelConfig& config,
+                                     std::span<const double> speeds = {});
 // FACEGOOD's 116 columns onto ARKit-52 weights at 30 fps (exposed for the CLI and tests).
 face::FaceTrack read_facegood_track(const std::filesystem::path& dir, const std::string& take);
 
 // Every NAME.csv (Live Link Face) in `dir` with a NAME.wav beside it, and the phonemes of a
 // NAME.json alignment (orate align) when there is one; named "livelink/NAME".
 std::vector<Recording> read_livelink_folder(const std::filesystem::path& dir,
-                                            const face::LipModelConfig& config);
+                                            const face::LipModelConfig& config,
+                                            std::span<const double> speeds = {});
 // The NAME.csv files of such a folder, sorted; throws when there are none or one has no NAME.wav.
 std::vector<std::filesystem::path> livelink_captures(const std::filesystem::path& dir);
 // A Live Link Face CSV moved to start at 0 (its WAV's first sample is the first row).
@@ -94,8 +113,10 @@ Recording make_recording(std::string name, const audio::AudioBuffer& audio,
 struct Split {
   std::vector<Recording> train, validation;
 };
-// Named recordings go to validation; else a seeded shuffle puts `fraction` of them there (at
-// least one when there are two or more).
+// The split is by source: a recording and its speed-perturbed copies stay together, and copies of
+// a validation recording are dropped (validation is on real speed only). Named sources go to
+// validation; else a seeded shuffle of the sources puts `fraction` of them there (at least one when
+// there are two or more).
 Split split_by_recording(std::vector<Recording> recordings, const std::vector<std::string>& names,
                          double fraction, std::uint64_t seed);
 
@@ -107,6 +128,10 @@ struct TrainOptions {
   int window_frames = 60;        // training window (2 s at 30 fps); [8, 10000]
   double learning_rate = 2e-3;   // Adam, cosine-decayed to 5% over max_steps
   double motion_weight = 1.0;    // weight of eq. 1's motion (velocity) term; [0, 100]
+  // Weight of a correlation term: 1 - Pearson r of each channel over the batch, averaged over the
+  // channels that move in it. Scale-free, so channels that move little (lip rolls, stretches)
+  // are fitted in shape and not only left at their mean; [0, 100].
+  double correlation_weight = 0.3;
   double phoneme_dropout = 0.5;  // chance a window loses its phonemes (audio-only); [0, 1]
   double audio_dropout = 0.1;    // chance a window with phonemes loses its audio; [0, 1]
   double input_noise = 0.1;      // Gaussian noise on the normalised audio features; [0, 10]
