@@ -60,7 +60,7 @@ target_compile_definitions(eval_body PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
 orate_apply_warnings(eval_body)
 
 # The learned lip model on FACEGOOD by cross-validation (trains, so it links libtorch).
-#   build/bench/eval_lip_facegood [--steps N] [--minutes M] [--fold K]
+#   build/bench/eval_lip_facegood [--validate] [--steps N] [--fold K] [--speeds F,F|none] ...
 if(TARGET orate_train)
   add_executable(eval_lip_facegood eval_lip_facegood.cpp)
   target_link_libraries(eval_lip_facegood PRIVATE orate::train)

@@ -1,11 +1,20 @@
 // The learned lip model on real capture, for docs/benchmarks.md: FACEGOOD's 5 Mandarin pairs by
-// 5-fold cross-validation by recording (each fold: train on 3, validate/early-stop on 1, evaluate
-// on the held-out 5th, audio only), against the mean pose of the training targets and the loudness-
-// driven audio-only coarticulation model (face::coarticulate_audio). Metrics over
+// 5-fold cross-validation by recording, audio only. Each fold trains on the other 4 takes (and
+// their speed-perturbed copies) for a fixed number of steps and evaluates on the held-out 5th; with
+// --validate, it trains on 3, early-stops on the 4th and evaluates on the 5th. Baselines: the mean
+// pose of the training targets, the loudness-driven jaw alone (the coarticulation model's jaw from
+// energy, every other channel at rest) and the loudness-driven audio-only coarticulation model
+// (face::coarticulate_audio: jaw from loudness plus spectral lip shapes). Metrics over
 // face::active_mouth_channels() (face::compare_face_tracks). Prints Markdown.
 //
-//   eval_lip_facegood [--data DIR] [--steps N] [--minutes M] [--seed S] [--fold K]
-//                     [--past-frames P]   (the attention band's reach back; default 15)
+//   eval_lip_facegood [--data DIR] [--steps N] [--minutes M] [--seed S] [--fold K] [--validate]
+//                     [--past-frames P]    (the attention band's reach back; default 15)
+//                     [--correlation W]    (the training loss's correlation weight; default 0.3)
+//                     [--speeds F,F | none] (speed-perturbed training copies; default 0.9,1.1)
+//                     [--dropout D] [--noise N] [--window FRAMES] [--learning-rate LR]
+//                     [--model-dim D] [--layers L]   (training options and network size)
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -43,72 +52,133 @@ void print_row(const std::string& fold, const std::string& model, const Row& r) 
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string data = ORATE_DATA_DIR;
   train::TrainOptions options;
-  options.max_steps = 3000;
+  options.max_steps = 800;
   options.max_minutes = 5;
   int only_fold = -1;
+  bool validate = false;
+  std::vector<double> speeds = {0.9, 1.1};
   auto config = train::default_lip_config();
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
+    if (arg == "--validate") {
+      validate = true;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "eval_lip_facegood: %s needs a value\n", arg.c_str());
+      return 2;
+    }
+    std::string value = argv[++i];
     if (arg == "--data")
-      data = argv[i + 1];
+      data = value;
     else if (arg == "--steps")
-      options.max_steps = std::atoi(argv[i + 1]);
+      options.max_steps = std::atoi(value.c_str());
     else if (arg == "--minutes")
-      options.max_minutes = std::atof(argv[i + 1]);
+      options.max_minutes = std::atof(value.c_str());
     else if (arg == "--seed")
-      options.seed = std::strtoull(argv[i + 1], nullptr, 10);
+      options.seed = std::strtoull(value.c_str(), nullptr, 10);
     else if (arg == "--fold")
-      only_fold = std::atoi(argv[i + 1]);
+      only_fold = std::atoi(value.c_str());
     else if (arg == "--past-frames")
-      config.past_frames = std::atoi(argv[i + 1]);
+      config.past_frames = std::atoi(value.c_str());
+    else if (arg == "--correlation")
+      options.correlation_weight = std::atof(value.c_str());
+    else if (arg == "--dropout")
+      options.dropout = std::atof(value.c_str());
+    else if (arg == "--noise")
+      options.input_noise = std::atof(value.c_str());
+    else if (arg == "--window")
+      options.window_frames = std::atoi(value.c_str());
+    else if (arg == "--learning-rate")
+      options.learning_rate = std::atof(value.c_str());
+    else if (arg == "--model-dim")
+      config.model_dim = std::atoi(value.c_str());
+    else if (arg == "--layers")
+      config.layers = std::atoi(value.c_str());
+    else if (arg == "--speeds") {
+      speeds.clear();
+      for (std::size_t at = 0; value != "none" && at < value.size();) {
+        auto comma = value.find(',', at);
+        speeds.push_back(std::atof(value.substr(at, comma - at).c_str()));
+        at = comma == std::string::npos ? value.size() : comma + 1;
+      }
+    } else {
+      std::fprintf(stderr, "eval_lip_facegood: unknown option %s\n", arg.c_str());
+      return 2;
+    }
   }
   log::set_level(log::Level::error);
   const std::string dir = data + "/face/facegood";
-  auto recordings = train::read_facegood(dir, config);
+  auto recordings = train::read_facegood(dir, config, speeds);
+  std::vector<std::string> takes;  // the originals, in order
+  for (const auto& r : recordings)
+    if (r.source == r.name) takes.push_back(r.name);
   const auto channels = face::active_mouth_channels();
-  const int n = static_cast<int>(recordings.size());
-  std::printf("## FACEGOOD, %d folds by recording (train 3, validate 1, test 1), audio only\n\n",
-              n);
+  const int n = static_cast<int>(takes.size());
+  if (only_fold >= n || n < 3) {
+    std::fprintf(stderr, "eval_lip_facegood: %d takes in %s, no fold %d\n", n, dir.c_str(),
+                 only_fold);
+    return 2;
+  }
+  std::printf("## FACEGOOD, %d folds by recording (%s), audio only\n\n", n,
+              validate ? "train 3, validate 1, test 1" : "train 4, test 1");
+  std::string speed_list;
+  for (double f : speeds) {
+    char factor[32];
+    std::snprintf(factor, sizeof factor, "%s%.2fx", speed_list.empty() ? "" : ", ", f);
+    speed_list += factor;
+  }
   std::printf(
-      "Mean over the %zu active mouth channels; up to %d steps or %.0f min per fold, seed "
-      "%llu.\n\n",
-      channels.size(), options.max_steps, options.max_minutes,
-      static_cast<unsigned long long>(options.seed));
+      "Mean over the %zu active mouth channels; %s%d steps or %.0f min per fold, seed %llu, "
+      "correlation weight %.2f, speed copies: %s.\n\n",
+      channels.size(), validate ? "up to " : "", options.max_steps, options.max_minutes,
+      static_cast<unsigned long long>(options.seed), options.correlation_weight,
+      speed_list.empty() ? "none" : speed_list.c_str());
   std::printf(
       "| held out | model | mean r | MSE | jawOpen r | mouthFunnel r | mouthPucker r | lag ms |\n"
       "|---|---|---|---|---|---|---|---|\n");
-  Row sum[3];
+  Row sum[4];
+  const char* names[4] = {"mean pose", "loudness, jaw only", "loudness (coarticulate_audio)",
+                          "learned, audio only"};
   int folds = 0;
-  // Per channel, summed over folds: r of the loudness model and of the learned one.
-  std::vector<double> channel_r[2] = {std::vector<double>(channels.size()),
-                                      std::vector<double>(channels.size())};
+  // Per channel, summed over folds: r of the two loudness models and of the learned one.
+  std::vector<double> channel_r[3];
+  for (auto& c : channel_r) c.assign(channels.size(), 0.0);
   for (int k = 0; k < n; ++k) {
     if (only_fold >= 0 && k != only_fold) continue;
+    const auto& held_out = takes[static_cast<std::size_t>(k)];
+    const auto& validating = takes[static_cast<std::size_t>((k + 1) % n)];
     std::vector<train::Recording> train_set, validation;
-    for (int j = 0; j < n; ++j) {
-      if (j == k) continue;
-      (j == (k + 1) % n ? validation : train_set)
-          .push_back(recordings[static_cast<std::size_t>(j)]);
+    for (const auto& r : recordings) {
+      if (r.source == held_out) continue;
+      if (validate && r.source == validating) {
+        if (r.name == r.source) validation.push_back(r);
+        continue;
+      }
+      train_set.push_back(r);
     }
     train::TrainReport report;
     auto weights = train::train_lip_model(train_set, validation, config, options, &report);
-    face::LipModel model(weights);
-    auto take =
-        recordings[static_cast<std::size_t>(k)].name.substr(std::string("facegood/").size());
+    const auto take = held_out.substr(std::string("facegood/").size());
     auto truth = train::read_facegood_track(dir, take);
     speech::SpeechTrack speech;
     speech.audio = audio::load_audio(dir + "/wav/" + take + ".wav");
-    auto learned = model.animate(speech, {});
+    auto learned = face::LipModel(weights).animate(speech, {});
     auto features = audio::extract_features(speech.audio, {});
     auto loudness = face::coarticulate_audio(features, {});
-    // Mean pose: every training target frame's mean, held constant.
+    // The baseline as written: the jaw channel from loudness alone, the rest at rest.
+    auto jaw_only = face::FaceTrack::neutral(loudness.fps, loudness.frame_count);
+    for (int i = 0; i < loudness.frame_count; ++i)
+      jaw_only.set(i, face::BlendShape::jawOpen, loudness.at(i, face::BlendShape::jawOpen));
+    // Mean pose: every training target frame's mean (real speed only), held constant.
     auto mean_pose = face::FaceTrack::neutral(truth.fps, truth.frame_count);
     std::vector<double> mean(config.outputs.size());
     double frames = 0;
     for (const auto& r : train_set) {
+      if (r.source != r.name) continue;
       for (int i = 0; i < r.inputs.frame_count; ++i, ++frames)
         for (std::size_t c = 0; c < mean.size(); ++c)
           mean[c] += r.targets[static_cast<std::size_t>(i) * mean.size() + c];
@@ -116,41 +186,47 @@ int main(int argc, char** argv) {
     for (int i = 0; i < mean_pose.frame_count; ++i)
       for (std::size_t c = 0; c < mean.size(); ++c)
         mean_pose.set(i, config.outputs[c], static_cast<float>(mean[c] / frames));
-    auto loudness_comparison = face::compare_face_tracks(loudness, truth, channels);
-    auto learned_comparison = face::compare_face_tracks(learned, truth, channels);
-    for (std::size_t c = 0; c < channels.size(); ++c) {
-      channel_r[0][c] += loudness_comparison.channels[c].pearson_r;
-      channel_r[1][c] += learned_comparison.channels[c].pearson_r;
-    }
-    Row rows[3] = {row_of(face::compare_face_tracks(mean_pose, truth, channels)),
-                   row_of(loudness_comparison), row_of(learned_comparison)};
-    const char* names[3] = {"mean pose", "loudness (coarticulate_audio)", "learned, audio only"};
-    for (int m = 0; m < 3; ++m) {
-      print_row(take, names[m], rows[m]);
-      sum[m].mean_r += rows[m].mean_r;
-      sum[m].mse += rows[m].mse;
-      sum[m].jaw_r += rows[m].jaw_r;
-      sum[m].funnel_r += rows[m].funnel_r;
-      sum[m].pucker_r += rows[m].pucker_r;
-      sum[m].lag_ms += rows[m].lag_ms;
+    face::TrackComparison compared[4] = {face::compare_face_tracks(mean_pose, truth, channels),
+                                         face::compare_face_tracks(jaw_only, truth, channels),
+                                         face::compare_face_tracks(loudness, truth, channels),
+                                         face::compare_face_tracks(learned, truth, channels)};
+    for (std::size_t c = 0; c < channels.size(); ++c)
+      for (int m = 0; m < 3; ++m) channel_r[m][c] += compared[m + 1].channels[c].pearson_r;
+    for (int m = 0; m < 4; ++m) {
+      Row row = row_of(compared[m]);
+      print_row(take, names[m], row);
+      sum[m].mean_r += row.mean_r;
+      sum[m].mse += row.mse;
+      sum[m].jaw_r += row.jaw_r;
+      sum[m].funnel_r += row.funnel_r;
+      sum[m].pucker_r += row.pucker_r;
+      sum[m].lag_ms += row.lag_ms;
     }
     std::fprintf(stderr, "fold %s: %d steps (best %d), %.0f s\n", take.c_str(), report.steps,
                  report.best_step, report.seconds);
     ++folds;
     std::fflush(stdout);
   }
-  const char* names[3] = {"mean pose", "loudness (coarticulate_audio)", "learned, audio only"};
-  for (int m = 0; m < 3; ++m) {
+  for (int m = 0; m < 4; ++m) {
     Row r = sum[m];
     for (double* v : {&r.mean_r, &r.mse, &r.jaw_r, &r.funnel_r, &r.pucker_r, &r.lag_ms})
       *v /= folds;
     print_row("**mean of folds**", names[m], r);
   }
   std::printf(
-      "\nPearson r per channel, mean of folds:\n\n| channel | loudness | learned "
-      "|\n|---|---|---|\n");
+      "\nPearson r per channel, mean of folds:\n\n| channel | jaw only | coarticulate_audio | "
+      "learned |\n|---|---|---|---|\n");
   for (std::size_t c = 0; c < channels.size(); ++c)
-    std::printf("| %s | %.3f | %.3f |\n", std::string(face::name(channels[c])).c_str(),
-                channel_r[0][c] / folds, channel_r[1][c] / folds);
+    std::printf("| %s | %.3f | %.3f | %.3f |\n", std::string(face::name(channels[c])).c_str(),
+                channel_r[0][c] / folds, channel_r[1][c] / folds, channel_r[2][c] / folds);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "eval_lip_facegood: %s\n", e.what());
+    return 1;
+  }
 }
