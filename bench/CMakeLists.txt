@@ -114,3 +114,10 @@ orate_apply_warnings(eval_avatar)
 #   build/bench/timer_jitter [--seconds 60]
 add_executable(timer_jitter timer_jitter.cpp)
 orate_apply_warnings(timer_jitter)
+
+# The live server's pause search per chunk of client audio without pauses: rescanning against
+# server::PauseFinder (docs/benchmarks.md, "Live server").
+#   build/bench/pause_cut_bench [--seconds 120] [--rate 16000]
+add_executable(pause_cut_bench pause_cut_bench.cpp)
+target_link_libraries(pause_cut_bench PRIVATE orate::server)
+orate_apply_warnings(pause_cut_bench)

@@ -203,29 +203,54 @@ std::vector<std::string> split_utterance(std::string_view text, bool markup,
 std::optional<std::size_t> find_pause_cut(std::span<const float> samples, int sample_rate,
                                           std::size_t from, const PauseCutOptions& options) {
   if (sample_rate <= 0 || from >= samples.size()) return std::nullopt;
-  const auto window = static_cast<std::size_t>(std::max(1, sample_rate / 50));  // 20 ms
-  std::vector<float> rms;
-  for (std::size_t at = from; at + window <= samples.size(); at += window) {
-    double sum = 0.0;
-    for (std::size_t i = at; i < at + window; ++i) sum += double{samples[i]} * samples[i];
-    rms.push_back(static_cast<float>(std::sqrt(sum / static_cast<double>(window))));
+  PauseFinder finder(sample_rate, options);
+  finder.append(samples.subspan(from));
+  const auto cut = finder.find();
+  if (!cut) return std::nullopt;
+  return from + *cut;
+}
+
+PauseFinder::PauseFinder(int sample_rate, const PauseCutOptions& options)
+    : window_(sample_rate > 0 ? static_cast<std::size_t>(std::max(1, sample_rate / 50)) : 0),
+      sample_rate_(sample_rate),
+      options_(options) {}
+
+void PauseFinder::append(std::span<const float> samples) {
+  if (window_ == 0) return;
+  for (float x : samples) {
+    partial_sum_ += double{x} * x;
+    if (++partial_count_ < window_) continue;
+    rms_.push_back(static_cast<float>(std::sqrt(partial_sum_ / static_cast<double>(window_))));
+    partial_sum_ = 0.0;
+    partial_count_ = 0;
   }
-  if (rms.empty()) return std::nullopt;
-  std::vector<float> sorted = rms;
+}
+
+std::optional<std::size_t> PauseFinder::find() const {
+  if (rms_.empty()) return std::nullopt;
+  std::vector<float> sorted = rms_;
   const auto p90 = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() * 9 / 10);
   std::nth_element(sorted.begin(), p90, sorted.end());
   const float threshold = std::max(kSilenceFloor, kSilenceFraction * *p90);
-  const double window_seconds = static_cast<double>(window) / sample_rate;
-  const auto speech_windows = static_cast<std::size_t>(std::ceil(options.min_speech_seconds / window_seconds));
-  const auto pause_windows = static_cast<std::size_t>(std::max(1.0, std::ceil(options.min_pause_seconds / window_seconds)));
+  const double window_seconds = static_cast<double>(window_) / sample_rate_;
+  const auto speech_windows =
+      static_cast<std::size_t>(std::ceil(options_.min_speech_seconds / window_seconds));
+  const auto pause_windows = static_cast<std::size_t>(
+      std::max(1.0, std::ceil(options_.min_pause_seconds / window_seconds)));
   std::size_t run = 0;
-  for (std::size_t w = 0; w < rms.size(); ++w) {
-    run = rms[w] < threshold ? run + 1 : 0;
+  for (std::size_t w = 0; w < rms_.size(); ++w) {
+    run = rms_[w] < threshold ? run + 1 : 0;
     const std::size_t pause_start = w + 1 - run;
     if (run >= pause_windows && pause_start >= speech_windows)
-      return from + (pause_start + pause_windows / 2) * window;
+      return (pause_start + pause_windows / 2) * window_;
   }
   return std::nullopt;
+}
+
+void PauseFinder::drop(std::size_t samples) {
+  if (window_ == 0) return;
+  const std::size_t windows = std::min(rms_.size(), samples / window_);
+  rms_.erase(rms_.begin(), rms_.begin() + static_cast<std::ptrdiff_t>(windows));
 }
 
 }  // namespace orate::server

@@ -212,6 +212,7 @@ class LiveConnection : public std::enable_shared_from_this<LiveConnection> {
     std::string transcript, language;
     std::vector<float> samples;  // not yet sent to the session
     std::size_t total = 0;       // samples received
+    PauseFinder pauses{16000};   // over `samples`, when there is no transcript
   };
 
   // Session time: 0 until `ready` is sent.
@@ -270,6 +271,7 @@ class LiveConnection : public std::enable_shared_from_this<LiveConnection> {
       throw ProtocolError("too_large", fmt::format("audio: more than {} s in one utterance; it is dropped",
                                                    kMaxClientAudioSeconds));
     }
+    const std::size_t arrived = a.samples.size();
     for (std::size_t i = 0; i < samples; ++i) {
       std::int16_t s = 0;
       std::memcpy(&s, data.data() + 2 * i, 2);
@@ -277,9 +279,11 @@ class LiveConnection : public std::enable_shared_from_this<LiveConnection> {
     }
     if (!a.transcript.empty() || !session_) return;  // a transcript is aligned once it is whole
     // Speech alone is animated piece by piece as it arrives, cut at its pauses.
-    while (const auto cut = find_pause_cut(a.samples, a.rate, 0)) {
+    a.pauses.append(std::span<const float>(a.samples).subspan(arrived));
+    while (const auto cut = a.pauses.find()) {
       std::vector<float> piece(a.samples.begin(), a.samples.begin() + static_cast<std::ptrdiff_t>(*cut));
       a.samples.erase(a.samples.begin(), a.samples.begin() + static_cast<std::ptrdiff_t>(*cut));
+      a.pauses.drop(*cut);
       submit_piece(a, std::move(piece), false);
     }
   }
@@ -336,7 +340,7 @@ class LiveConnection : public std::enable_shared_from_this<LiveConnection> {
         throw ProtocolError("bad_message", "audio_start: 'sample_rate' must be an integer in [8000, 48000]");
       pending_audio_ = PendingAudio{utterance_id(m), static_cast<int>(rate),
                                     string_field(m, "transcript", ""), string_field(m, "language", ""),
-                                    {}, 0};
+                                    {}, 0, PauseFinder(static_cast<int>(rate))};
     } else if (type == "audio_end") {
       if (!pending_audio_) throw ProtocolError("bad_message", "audio_end: no audio_start before it");
       PendingAudio a = std::move(*pending_audio_);

@@ -324,5 +324,33 @@ TEST(FindPauseCut, CutsArrivingSpeechIntoPieces) {
   EXPECT_LT(cuts[1], at(3.5));
 }
 
+TEST(PauseFinder, CutsChunkedSpeechWhereTheWholeSearchDoes) {
+  // The same speech arriving in chunks of odd sizes (not whole 20 ms windows), cut as it comes,
+  // as the server does: the same cuts as find_pause_cut over all of it.
+  const std::vector<float> s =
+      signal({{1.2, 0.4f}, {0.4, 0.0f}, {1.3, 0.4f}, {0.6, 0.0f}, {1.1, 0.4f}, {0.5, 0.0f}});
+  std::vector<std::size_t> expected;
+  std::size_t done = 0;
+  while (const auto cut = find_pause_cut(s, kRate, done)) expected.push_back(done = *cut);
+  ASSERT_EQ(expected.size(), 3u);
+  PauseFinder finder(kRate);
+  std::vector<std::size_t> cuts;
+  std::size_t kept_from = 0;  // s[kept_from ...] is what has not been cut off
+  for (std::size_t at = 0; at < s.size(); at += 777) {
+    const auto chunk = std::span<const float>(s).subspan(at, std::min<std::size_t>(777, s.size() - at));
+    finder.append(chunk);
+    while (const auto cut = finder.find()) {
+      cuts.push_back(kept_from + *cut);
+      kept_from += *cut;
+      finder.drop(*cut);
+      ASSERT_LT(cuts.size(), 10u);
+    }
+  }
+  EXPECT_EQ(cuts, expected);
+  PauseFinder no_rate(0);
+  no_rate.append(s);
+  EXPECT_FALSE(no_rate.find().has_value());
+}
+
 }  // namespace
 }  // namespace orate::server

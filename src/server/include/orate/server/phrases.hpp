@@ -51,4 +51,29 @@ inline constexpr float kSilenceFraction = 0.1f;
 std::optional<std::size_t> find_pause_cut(std::span<const float> samples, int sample_rate,
                                           std::size_t from, const PauseCutOptions& options = {});
 
+// The same search over speech that arrives in chunks, each sample read once: append() what
+// arrives, find() the cut in the speech kept (as find_pause_cut from 0), drop() the samples cut
+// off before it. A session's network thread runs it at every chunk, so it must not rescan
+// two minutes of speech without a pause each time.
+//
+//   PauseFinder finder(16000);
+//   finder.append(chunk);
+//   while (auto cut = finder.find()) { animate(kept, 0, *cut); erase(kept, *cut); finder.drop(*cut); }
+class PauseFinder {
+ public:
+  explicit PauseFinder(int sample_rate, const PauseCutOptions& options = {});
+  void append(std::span<const float> samples);
+  std::optional<std::size_t> find() const;
+  // Forgets the first `samples`: a cut find() returned (a whole number of windows).
+  void drop(std::size_t samples);
+
+ private:
+  std::size_t window_;  // samples per 20 ms window; 0 for a rate that is not positive
+  int sample_rate_;
+  PauseCutOptions options_;
+  std::vector<float> rms_;  // each whole window's RMS
+  double partial_sum_ = 0.0;
+  std::size_t partial_count_ = 0;  // samples of the window not yet whole
+};
+
 }  // namespace orate::server
