@@ -1,13 +1,16 @@
 // The learned lip model on real capture, for docs/benchmarks.md: FACEGOOD's 5 Mandarin pairs by
 // 5-fold cross-validation by recording, audio only. Each fold trains on the other 4 takes (and
 // their speed-perturbed copies) for a fixed number of steps and evaluates on the held-out 5th; with
-// --validate, it trains on 3, early-stops on the 4th and evaluates on the 5th. Baselines: the mean
+// --validate, it trains on 3, early-stops on the 4th and evaluates on the 5th; with --pick-steps,
+// that early-stopped run only chooses the step count, and the model tested is then trained on all
+// 4 for that many steps, so the step count is chosen without the test take. Baselines: the mean
 // pose of the training targets, the loudness-driven jaw alone (the coarticulation model's jaw from
 // energy, every other channel at rest) and the loudness-driven audio-only coarticulation model
 // (face::coarticulate_audio: jaw from loudness plus spectral lip shapes). Metrics over
 // face::active_mouth_channels() (face::compare_face_tracks). Prints Markdown.
 //
-//   eval_lip_facegood [--data DIR] [--steps N] [--minutes M] [--seed S] [--fold K] [--validate]
+//   eval_lip_facegood [--data DIR] [--steps N] [--minutes M] [--seed S] [--fold K]
+//                     [--validate | --pick-steps]
 //                     [--past-frames P]    (the attention band's reach back; default 15)
 //                     [--correlation W]    (the training loss's correlation weight; default 0.3)
 //                     [--speeds F,F | none] (speed-perturbed training copies; default 0.9,1.1)
@@ -58,13 +61,13 @@ int run(int argc, char** argv) {
   options.max_steps = 800;
   options.max_minutes = 5;
   int only_fold = -1;
-  bool validate = false;
+  bool validate = false, pick_steps = false;
   std::vector<double> speeds = {0.9, 1.1};
   auto config = train::default_lip_config();
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
-    if (arg == "--validate") {
-      validate = true;
+    if (arg == "--validate" || arg == "--pick-steps") {
+      (arg == "--validate" ? validate : pick_steps) = true;
       continue;
     }
     if (i + 1 >= argc) {
@@ -123,8 +126,14 @@ int run(int argc, char** argv) {
                  only_fold);
     return 2;
   }
+  if (validate && pick_steps) {
+    std::fprintf(stderr, "eval_lip_facegood: --validate or --pick-steps, not both\n");
+    return 2;
+  }
   std::printf("## FACEGOOD, %d folds by recording (%s), audio only\n\n", n,
-              validate ? "train 3, validate 1, test 1" : "train 4, test 1");
+              validate     ? "train 3, validate 1, test 1"
+              : pick_steps ? "steps picked on 3 + 1, then train 4, test 1"
+                           : "train 4, test 1");
   std::string speed_list;
   for (double f : speeds) {
     char factor[32];
@@ -134,7 +143,7 @@ int run(int argc, char** argv) {
   std::printf(
       "Mean over the %zu active mouth channels; %s%d steps or %.0f min per fold, seed %llu, "
       "correlation weight %.2f, speed copies: %s.\n\n",
-      channels.size(), validate ? "up to " : "", options.max_steps, options.max_minutes,
+      channels.size(), validate || pick_steps ? "up to " : "", options.max_steps, options.max_minutes,
       static_cast<unsigned long long>(options.seed), options.correlation_weight,
       speed_list.empty() ? "none" : speed_list.c_str());
   std::printf(
@@ -154,7 +163,7 @@ int run(int argc, char** argv) {
     std::vector<train::Recording> train_set, validation;
     for (const auto& r : recordings) {
       if (r.source == held_out) continue;
-      if (validate && r.source == validating) {
+      if ((validate || pick_steps) && r.source == validating) {
         if (r.name == r.source) validation.push_back(r);
         continue;
       }
@@ -162,6 +171,16 @@ int run(int argc, char** argv) {
     }
     train::TrainReport report;
     auto weights = train::train_lip_model(train_set, validation, config, options, &report);
+    if (pick_steps) {
+      // The early-stopped run chose the step count; train again on all four for that many.
+      auto fixed = options;
+      fixed.max_steps = report.best_step;
+      for (const auto& r : recordings)
+        if (r.source == validating) train_set.push_back(r);
+      const int picked = report.best_step;
+      weights = train::train_lip_model(train_set, {}, config, fixed, &report);
+      std::fprintf(stderr, "fold %s: %d steps picked by validation\n", held_out.c_str(), picked);
+    }
     const auto take = held_out.substr(std::string("facegood/").size());
     auto truth = train::read_facegood_track(dir, take);
     speech::SpeechTrack speech;
