@@ -212,7 +212,7 @@ class LiveConnection : public std::enable_shared_from_this<LiveConnection> {
     std::string transcript, language;
     std::vector<float> samples;  // not yet sent to the session
     std::size_t total = 0;       // samples received
-    PauseFinder pauses{16000};   // over `samples`, when there is no transcript
+    PauseFinder pauses;          // over `samples`, when there is no transcript
   };
 
   // Session time: 0 until `ready` is sent.

@@ -283,15 +283,13 @@ SpeedCopy speed_perturb(const audio::AudioBuffer& audio, const face::FaceTrack& 
       auto shape = static_cast<face::BlendShape>(c);
       copy.track.set(i, shape, track.sample(shape, t));
     }
-    if (track.has_rotations())
-      for (int r = 0; r < face::kRotationCount; ++r) {
-        // Rotations (head, eyes) are held at the nearest source frame.
-        int j = std::clamp(static_cast<int>(std::lround(i * scale)), 0, track.frame_count - 1);
-        copy.track.rotations[static_cast<std::size_t>(i) * face::kRotationCount +
-                             static_cast<std::size_t>(r)] =
-            track.rotations[static_cast<std::size_t>(j) * face::kRotationCount +
-                            static_cast<std::size_t>(r)];
-      }
+    if (track.has_rotations()) {
+      // Rotations (head, eyes) are held at the nearest source frame.
+      const int j = std::clamp(static_cast<int>(std::lround(i * scale)), 0, track.frame_count - 1);
+      std::copy_n(track.rotations.begin() + static_cast<std::ptrdiff_t>(j) * face::kRotationCount,
+                  face::kRotationCount,
+                  copy.track.rotations.begin() + static_cast<std::ptrdiff_t>(i) * face::kRotationCount);
+    }
   }
   if (phonemes) {
     copy.phonemes = *phonemes;
@@ -441,45 +439,33 @@ Split split_by_recording(std::vector<Recording> recordings, const std::vector<st
                          double fraction, std::uint64_t seed) {
   if (!(fraction >= 0.0 && fraction < 1.0)) fail("validation fraction {} out of [0, 1)", fraction);
   // The originals decide; copies follow their source into training, or are dropped.
-  std::vector<std::string> sources;
-  for (const auto& r : recordings)
-    if (r.source.empty() || r.source == r.name) sources.push_back(r.name);
+  auto original = [](const Recording& r) { return r.source.empty() || r.source == r.name; };
+  std::vector<std::size_t> order;  // the originals (shuffled when the split is drawn), then copies
+  for (std::size_t i = 0; i < recordings.size(); ++i)
+    if (original(recordings[i])) order.push_back(i);
   std::vector<std::string> validating;
   if (!names.empty()) {
     for (const auto& n : names)
-      if (std::find(sources.begin(), sources.end(), n) == sources.end())
+      if (std::none_of(order.begin(), order.end(),
+                       [&](std::size_t i) { return recordings[i].name == n; }))
         fail("validation recording '{}' is not among the training data", n);
     validating = names;
   } else {
     std::mt19937_64 rng(seed);
-    std::shuffle(sources.begin(), sources.end(), rng);
+    std::shuffle(order.begin(), order.end(), rng);
     std::size_t n_validation =
-        static_cast<std::size_t>(std::round(fraction * static_cast<double>(sources.size())));
-    if (fraction > 0.0 && sources.size() >= 2) n_validation = std::max<std::size_t>(n_validation, 1);
-    validating.assign(sources.begin(), sources.begin() + static_cast<long>(n_validation));
+        static_cast<std::size_t>(std::round(fraction * static_cast<double>(order.size())));
+    if (fraction > 0.0 && order.size() >= 2) n_validation = std::max<std::size_t>(n_validation, 1);
+    for (std::size_t k = 0; k < n_validation; ++k) validating.push_back(recordings[order[k]].name);
   }
   auto validates = [&](const std::string& n) {
     return std::find(validating.begin(), validating.end(), n) != validating.end();
   };
-  // Originals first, in the shuffled order when the split was drawn (as it has always listed
-  // them), then the copies of training recordings.
-  auto original = [&](std::size_t i) {
-    return recordings[i].source.empty() || recordings[i].source == recordings[i].name;
-  };
-  std::vector<std::size_t> order;
-  if (names.empty()) {
-    for (const auto& n : sources)
-      for (std::size_t i = 0; i < recordings.size(); ++i)
-        if (original(i) && recordings[i].name == n) order.push_back(i);
-  } else {
-    for (std::size_t i = 0; i < recordings.size(); ++i)
-      if (original(i)) order.push_back(i);
-  }
   for (std::size_t i = 0; i < recordings.size(); ++i)
-    if (!original(i) && !validates(recordings[i].source)) order.push_back(i);
+    if (!original(recordings[i]) && !validates(recordings[i].source)) order.push_back(i);
   Split split;
   for (auto i : order)
-    (original(i) && validates(recordings[i].name) ? split.validation : split.train)
+    (original(recordings[i]) && validates(recordings[i].name) ? split.validation : split.train)
         .push_back(std::move(recordings[i]));
   return split;
 }

@@ -131,9 +131,7 @@ torch::Tensor lip_loss(const torch::Tensor& predicted, const torch::Tensor& targ
     auto t_spread = tc.square().mean(0).sqrt();
     auto r = (pc * tc).mean(0) / ((pc.square().mean(0) + 1e-8).sqrt() * (t_spread + 1e-8));
     auto moving = (t_spread > kMinSpread).to(torch::kFloat32);
-    auto count = moving.sum();
-    if (count.item<double>() > 0)
-      loss = loss + correlation_weight * ((1 - r) * moving).sum() / count;
+    loss = loss + correlation_weight * ((1 - r) * moving).sum() / moving.sum().clamp_min(1);
   }
   return loss;
 }
