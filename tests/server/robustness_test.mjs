@@ -26,7 +26,11 @@ const kStartSeconds = 120;          // the server loads its defaults before it l
 const kReplySeconds = 10;           // an answer to a message
 const kNonReaderSeconds = 30;       // a client that does not read is dropped (4 MiB unsent)
 const kSessionsBackSeconds = 15;    // sessions counted down after clients go
-const kMaxFrameGapMs = 200;         // the monitor's frames, while the server is loaded
+// The monitor's frames while the server is loaded: no gap over kMaxStallMs (a server that holds
+// up its other sessions). Timing itself is the benchmark's (docs/benchmarks.md, "Live server"):
+// these are shared 2-core VMs whose threads at times stop for a while (a 0.3 ms loop here takes up
+// to 20 ms idle and 95 ms beside this test; CI saw a 275 ms gap with this test running alone).
+const kMaxStallMs = 1000;
 const kRssSlackBytes = 30 * 1024 * 1024;  // allocator slack after the storm
 const kTooBigTries = 5;             // oversized messages sent (each on its own connection)
 const kOpenTimeoutSeconds = 10;     // ready.limits.open_timeout_seconds
@@ -268,16 +272,26 @@ class Client {
     const start = this.frameCount;
     await this.until(() => this.frameCount >= start + count, `${count} more frames`);
   }
-  // The largest gap between frames (ms) in [t0, t1], the window's ends included.
-  maxFrameGap(t0, t1) {
-    let last = t0, gap = 0;
+  // The gaps between frames (ms) in [t0, t1], the window's ends included, largest first.
+  frameGaps(t0, t1) {
+    const gaps = [];
+    let last = t0;
     for (const t of this.frameTimes) {
       if (t < t0) continue;
       if (t > t1) break;
-      gap = Math.max(gap, t - last);
+      gaps.push(t - last);
       last = t;
     }
-    return Math.max(gap, t1 - last);
+    gaps.push(t1 - last);
+    return gaps.sort((a, b) => b - a);
+  }
+  largestGaps(t0, t1) {
+    return `${this.frameGaps(t0, t1).slice(0, 2).map((g) => g.toFixed(0)).join(' and ')} ms`;
+  }
+  // Checks that the frames kept coming in [t0, t1] (see kMaxStallMs).
+  checkFramesKeptComing(t0, t1) {
+    const [gap] = this.frameGaps(t0, t1);
+    check(gap <= kMaxStallMs, `the monitor's frames stalled for ${gap.toFixed(0)} ms`);
   }
   close() {
     this.ws.close();
@@ -622,9 +636,12 @@ test('a client that never reads is dropped; another session keeps its frames', a
   const seconds = await sessionsBackTo(before.sessions, kNonReaderSeconds);
   const t1 = now();
   serverAlive();
-  const gap = monitor.maxFrameGap(t0, t1);
-  console.log(`    (dropped after ${seconds.toFixed(1)} s; monitor's largest frame gap ${gap.toFixed(0)} ms)`);
-  check(gap <= kMaxFrameGapMs, `the monitor's frames stalled for ${gap.toFixed(0)} ms`);
+  const after = await stats();
+  const late = after.late_frames - before.late_frames;
+  const underruns = after.underruns - before.underruns;
+  console.log(`    (dropped after ${seconds.toFixed(1)} s; monitor's largest frame gaps ${
+      monitor.largestGaps(t0, t1)}; ${late} frames sent late, ${underruns} underruns)`);
+  monitor.checkFramesKeptComing(t0, t1);
   await monitor.ping('after-non-reader');
   await monitor.framesContinue();
   lazy.destroy();
@@ -708,10 +725,9 @@ test('200 connections at once, dropped at once: the server stays up and frees th
   await sleep(1000);
   const t1 = now();
   serverAlive();
-  const gap = monitor.maxFrameGap(t0, t1);
-  console.log(`    (${ready} sessions opened, ${refused.length} refused; monitor's largest frame gap ${
-      gap.toFixed(0)} ms)`);
-  check(gap <= kMaxFrameGapMs, `the monitor's frames stalled for ${gap.toFixed(0)} ms`);
+  console.log(`    (${ready} sessions opened, ${refused.length} refused; monitor's largest frame gaps ${
+      monitor.largestGaps(t0, t1)})`);
+  monitor.checkFramesKeptComing(t0, t1);
   await monitor.ping('after-storm');
 
   monitor.close();
