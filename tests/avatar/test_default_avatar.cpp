@@ -263,6 +263,35 @@ TEST(DefaultAvatar, JawOpensOntoTheTeethAndMouthCloseSealsTheLips) {
   EXPECT_LT(inside_seen({{"jawOpen", 1.0f}, {"mouthClose", 1.0f}}), 3.0f);  // sealed again
 }
 
+// The jaw opens the mouth as a lens whose corners stay together: beyond the hole between the lips
+// (about 13 mm either side of the middle) the lips move down as one, instead of the lower lip
+// leaving the upper one with a wall of stretched skin between them.
+TEST(DefaultAvatar, TheMouthOpensAsALensWithItsCornersTogether) {
+  const Avatar& avatar = built_in();
+  const float mouth_y = joint_position(avatar, "LeftEye").y() - 0.076f;  // the lips' parting line
+  const auto rest = posed(avatar, rest_frame(avatar), "Head")[0];
+  const auto open = posed(avatar, with_weights(avatar, {{"jawOpen", 1.0f}}), "Head")[0];
+  for (const float side : {-1.0f, 1.0f}) {
+    SCOPED_TRACE(side);
+    float lowest = 0.0f, highest = -1.0f;
+    int count = 0;
+    for (std::size_t v = 0; v < rest.positions.size(); ++v) {
+      const Vec3& p = rest.positions[v];
+      if (side * p.x() < 0.016f || side * p.x() > 0.022f || std::abs(p.y() - mouth_y) > 0.003f ||
+          p.z() < 0.095f)
+        continue;
+      const float dy = open.positions[v].y() - p.y();
+      lowest = std::min(lowest, dy);
+      highest = std::max(highest, dy);
+      ++count;
+    }
+    EXPECT_GT(count, 10);
+    EXPECT_LT(lowest, -0.002f);                 // the corners come down with the jaw
+    // 4.5-5 mm here, from the corners' own shaping; 22 mm when the lower lip alone went down.
+    EXPECT_LT(highest - lowest, 0.008f) << "the lips part by " << (highest - lowest) * 1000 << " mm";
+  }
+}
+
 // The skin round a joint keeps its volume when it bends and twists: the mean distance of the
 // skin near the joint from the joint, posed, against at rest.
 TEST(DefaultAvatar, ElbowsAndWristsKeepTheirVolumeWhenTheyBendAndTwist) {

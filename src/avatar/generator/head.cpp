@@ -85,6 +85,10 @@ struct Face {
   float gap(float x) const {
     return mouth_gap * std::sqrt(std::max(0.0f, 1.0f - sq(x / mouth_half_width)));
   }
+  // How far the jaw opens the mouth at x: 1 at the middle, falling as an ellipse's profile to 0
+  // at the ends of the hole between the lips (narrower than the lips: the slit cuts through them
+  // to about 13 mm either side).
+  static float opening(float x) { return std::sqrt(std::max(0.0f, 1.0f - sq(x / 0.0135f))); }
   // How much of a point (sculpted position) turns with the jaw.
   float jaw(const Vec3& o) const {
     const float back = smoothstep(0.085f, 0.01f, o.z());
@@ -93,7 +97,13 @@ struct Face {
     const float below = 1.0f - smoothstep(-width, width, o.y() - line);
     // The neck stays: below the jaw only the skin under the chin, in front of the throat, turns.
     const float above_neck = std::max(smoothstep(1.47f, 1.5f, o.y()), smoothstep(0.045f, 0.075f, o.z()));
-    return below * smoothstep(-0.015f, 0.02f, o.z()) * above_neck;
+    const float turn = below * smoothstep(-0.015f, 0.02f, o.z()) * above_neck;
+    // On the lips the two share the turn, so that the mouth opens as a lens and its corners stay
+    // together: the lower lip takes (1 + opening) / 2 of it, the upper one the rest.
+    const float on_lips = std::exp(-sq((o.y() - mouth_y) / 0.009f)) * smoothstep(0.075f, 0.09f, o.z()) *
+                          (1.0f - smoothstep(mouth_half_width, mouth_half_width + 0.012f, std::abs(o.x())));
+    const float share = 0.5f + (o.y() < mouth_y ? 0.5f : -0.5f) * opening(o.x());
+    return turn + on_lips * (share - turn);
   }
   // Lips: 1 on them, fading over the skin round them; `upper` picks which one.
   float lip(const Vec3& o, bool upper) const {
@@ -504,8 +514,9 @@ Vec3 shape_delta(BlendShape shape, const Face& face, const Vec3& o, const Vec3& 
       return on_jaw * Vec3(-0.007f, 0, 0);
     case BlendShape::mouthClose: {
       // With the jaw open the lips seal: the lower one rises three quarters of the way, the upper
-      // one comes down the rest, so they meet where their rest contact has turned to.
-      return (0.25f * upper - 0.75f * lower) * face.jaw_turn(p, kJawAngle);
+      // one comes down the rest, so they meet where their rest contact has turned to (the way
+      // being the lens-shaped opening's height there).
+      return (0.25f * upper - 0.75f * lower) * face.opening(o.x()) * face.jaw_turn(p, kJawAngle);
     }
     case BlendShape::mouthFunnel: {
       const float m = face.lips(o);
