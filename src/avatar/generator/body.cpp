@@ -62,11 +62,12 @@ Part make_shirt(const Rig& rig, Bindings& bindings) {
                ph = rig.world[u(hand)];
     const float x = ps.x() > 0 ? 1.0f : -1.0f;
     const Vec3 along = (ph - pf).normalized();
-    // Trapezius and deltoid: from the collar out over the shoulder joint.
+    // Trapezius: from the collar, thinning and sloping down to the shoulder joint, which the
+    // sleeve's top rounds over.
     const int deltoid = bindings.blend(spine2, ps, arm, pa, 0.2f, 1.0f);
-    shirt.add(round_cone(Vec3(x * 0.06f, 1.402f, -0.012f),
-                         pa + 0.015f * (pf - pa).normalized(), 0.05f, 0.045f),
-              0.04f, deltoid);
+    shirt.add(round_cone(Vec3(x * 0.05f, 1.415f, -0.018f),
+                         Vec3(pa.x() - x * 0.02f, pa.y() - 0.005f, pa.z() - 0.005f), 0.045f, 0.037f),
+              0.03f, deltoid);
     shirt.add(round_cone(pa, pf, 0.046f, 0.04f), 0.03f, bindings.blend(arm, pa, forearm, pf,
                                                                        0.8f, 1.05f));
     const Vec3 cuff = ph - 0.03f * along;
