@@ -186,6 +186,27 @@ Eigen::Vector3f parse_colour(const std::string& text) {
   return colour;
 }
 
+// 1 to `most` decimal digits and nothing else.
+bool is_digits(const std::string& text, std::size_t most) {
+  return !text.empty() && text.size() <= most && text.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// "WxH" (1280x720) as width and height; their ranges are render::check's.
+std::optional<std::pair<int, int>> parse_size(const std::string& text) {
+  const std::size_t x = text.find_first_of("xX");
+  if (x == std::string::npos) return std::nullopt;
+  const std::string width = text.substr(0, x), height = text.substr(x + 1);
+  if (!is_digits(width, 6) || !is_digits(height, 6)) return std::nullopt;
+  return std::pair{std::stoi(width), std::stoi(height)};
+}
+
+// A seed: digits only (CLI11 would take "-5" into an unsigned option as 2^64 - 5).
+const CLI::Validator kSeed(
+    [](std::string& text) {
+      return is_digits(text, 20) ? std::string() : "'" + text + "' is not a whole number 0 or more";
+    },
+    "UINT");
+
 void add_markup_option(CLI::App& command, Options& o) {
   command.add_flag("--no-markup", o.no_markup,
                    "take the text literally: [..], *..* and <..> are not markup");
@@ -239,6 +260,7 @@ void add_animation_options(CLI::App& command, Options& o, const char* outputs) {
                      "avatar");
   command.add_option("--seed", o.seed,
                      "seed of the body and face motion: another seed, another valid motion")
+      ->check(kSeed)
       ->capture_default_str();
   command.add_option("--temperature", o.temperature,
                      "body motion diversity [0, 10]: 0 always picks the best path")
@@ -250,9 +272,22 @@ void add_animation_options(CLI::App& command, Options& o, const char* outputs) {
 void add_video_options(CLI::App& command, Options& o) {
   command.add_option("--camera", o.camera, "shot: upper (head to hips), full or face")
       ->capture_default_str();
-  command.add_option("--width", o.width, "video width in pixels, even [16, 7680]")->capture_default_str();
-  command.add_option("--height", o.height, "video height in pixels, even [16, 4320]")
-      ->capture_default_str();
+  auto* width = command.add_option("--width", o.width, "video width in pixels, even [16, 7680]")
+                    ->capture_default_str();
+  auto* height = command.add_option("--height", o.height, "video height in pixels, even [16, 4320]")
+                     ->capture_default_str();
+  command
+      .add_option_function<std::string>(
+          "--size",
+          [&o](const std::string& size) {
+            const auto parsed = parse_size(size);
+            if (!parsed) throw CLI::ValidationError("--size", "'" + size + "' is not a size like 1280x720");
+            std::tie(o.width, o.height) = *parsed;
+          },
+          "video size WxH (1280x720), for --width and --height")
+      ->type_name("WxH")
+      ->excludes(width)
+      ->excludes(height);
   command.add_option("--aa", o.antialias,
                      "antialiasing: fxaa, msaa (4x: smoother, about 2.5x slower) or off")
       ->capture_default_str();
@@ -294,9 +329,10 @@ pipeline::AnalyzeRequest make_request(const Options& o, bool with_audio) {
 void run_animation(const Options& o, const std::string& command, bool quiet) {
   check_outputs(o.outputs, {".csv", ".bvh", ".glb", ".json", ".wav", ".mp4", ".png"}, command);
   if (!o.text.given && o.audio.empty()) fail("{}: give --text, --text-file or --audio", command);
-  bool needs_avatar = false, video = false;
+  bool needs_avatar = false, video = false, still = false;
   for (const auto& output : o.outputs) {
     const auto ext = extension_of(output);
+    still |= ext == ".png";
     if (ext == ".bvh" && o.no_body) fail("{}: a .bvh output is body motion, which --no-body leaves out", output);
     needs_avatar |= ext == ".glb" || ext == ".mp4" || ext == ".png";
     video |= ext == ".mp4" || ext == ".png";
@@ -363,6 +399,9 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
     request.body.retrieval.temperature = o.temperature;
   }
   const auto performance = pipeline::animate(request);
+  const double duration = performance.analysis.speech.audio.duration();
+  if (still && o.still_at && *o.still_at > duration + 0.5 / o.fps)
+    fail("--still-at {}: past the end of the speech ({:.2f} s)", *o.still_at, duration);
   // The avatar's animation first: what cannot go onto the avatar fails before any output.
   std::optional<avatar::AvatarAnimation> on_avatar;
   if (avatar_model) on_avatar = pipeline::avatar_animation(performance, *avatar_model);
@@ -376,11 +415,9 @@ void run_animation(const Options& o, const std::string& command, bool quiet) {
   for (const auto& output : o.outputs) {
     const auto ext = extension_of(output);
     if (ext == ".glb") avatar::write_animated_glb(*avatar_model, *on_avatar, output);
-    if (ext == ".png") {
-      const double duration = performance.analysis.speech.audio.duration();
+    if (ext == ".png")
       pipeline::render_still(*avatar_model, *on_avatar, video_request.render,
                              o.still_at.value_or(duration / 3.0), output);
-    }
   }
   if (!o.sheet.empty()) {
     // Tiles 480 pixels wide in the video's shape.
@@ -544,6 +581,7 @@ int main(int argc, char** argv) {
                                "takes per gesture, every second mirrored [1, 20]")
       ->capture_default_str();
   gestures_realise->add_option("--seed", gesture_takes.seed, "seed of the variation")
+      ->check(kSeed)
       ->capture_default_str();
   gestures_realise->add_option("--fps", gesture_takes.fps, "frames per second (0, 240]")
       ->capture_default_str();

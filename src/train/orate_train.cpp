@@ -27,10 +27,16 @@ std::string join(const std::vector<std::string>& items, const char* separator) {
   return out;
 }
 
+// Digits only: CLI11 would read "-5" into an unsigned seed as 2^64 - 5.
+std::string check_seed(std::string& text) {
+  const bool digits = !text.empty() && text.size() <= 20 && text.find_first_not_of("0123456789") == std::string::npos;
+  return digits ? std::string() : "'" + text + "' is not a whole number 0 or more";
+}
+
 // The options of both trainers (fields both option structs have).
 template <typename Options>
 void add_training_options(CLI::App& cmd, Options& o) {
-  cmd.add_option("--seed", o.seed, "random seed")->capture_default_str();
+  cmd.add_option("--seed", o.seed, "random seed")->check(CLI::Validator(check_seed, "UINT"))->capture_default_str();
   cmd.add_option("--steps", o.max_steps, "most training steps [1, 10^7]")->capture_default_str();
   cmd.add_option("--minutes", o.max_minutes, "wall-clock budget (0, 600]")->capture_default_str();
   cmd.add_option("--batch", o.batch_size, "windows per step [1, 4096]")->capture_default_str();

@@ -256,7 +256,18 @@ expect_error "unknown preset" "superfast-ish" "${render_ok[@]}" "${small[@]}" --
 [[ ! -e x.mp4 ]] || bad "unknown preset: x.mp4 exists"
 expect_error "negative still time" "still" "${render_ok[@]}" "${small[@]}" --still-at -2 -o x.png
 [[ ! -e x.png ]] || bad "negative still time: x.png exists"
-rm -f x.png
+# Past the end of the speech: refused before any output (the .wav is not left behind).
+expect_error "still past the end" "past the end of the speech" "${render_ok[@]}" "${small[@]}" --still-at 60 -o x.wav -o x.png
+rm -f x.png x.wav
+# --size WxH is --width and --height in one.
+"${render_ok[@]}" --size 320x180 -o sized.png 2>err.log || bad "--size 320x180: $(cat err.log)"
+python3 -c "import struct,sys; d=open('sized.png','rb').read(24); sys.exit(struct.unpack('>II', d[16:24]) != (320, 180))" ||
+  bad "--size 320x180: sized.png is not 320x180"
+rm -f sized.png
+expect_error "size not WxH" "'320' is not a size like 1280x720" "${render_ok[@]}" --size 320 -o x.mp4
+expect_error "size and width" "excludes" "${render_ok[@]}" --size 320x180 --width 320 -o x.mp4
+expect_error "negative seed" "'-5' is not a whole number" "${render_ok[@]}" "${small[@]}" --seed -5 -o x.mp4
+[[ ! -e x.mp4 ]] || bad "bad size or seed: x.mp4 exists"
 : >afile
 expect_error "frames folder is a file" "afile" "${render_ok[@]}" "${small[@]}" --frames afile -o x.wav -o x.mp4
 [[ ! -e x.mp4 ]] || bad "frames folder is a file: x.mp4 exists"
