@@ -240,8 +240,16 @@ int main(int argc, char** argv) {
   add_upper_face_command(app, upper);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line, as orate's own: what is wrong and where the options are.
+    const auto commands = app.get_subcommands();
+    std::cerr << "orate-train: error: " << e.what() << " (see orate train "
+              << (commands.empty() ? "face" : commands.front()->get_name()) << " --help)\n";
+    return 2;
   }
   try {
     if (!face_cmd->parsed()) {

@@ -75,6 +75,10 @@ if [[ -x "$(dirname "$orate")/orate-train" ]]; then
     --eval-every 10 -o tiny.olip --report tiny.json
   expect_ok "animate tiny" "$orate" animate --text "$text" --lip-weights tiny.olip -o tiny.csv
   expect_error "train face nothing" "no training data" "$orate" train face -o none.olip
+  # Usage errors are one line too, with where the options are.
+  expect_error "train face stray argument" "not expected: stray (see orate train face --help)" \
+    "$orate" train face stray -o none.olip
+  expect_error "train face negative seed" "'-3' is not a whole number" "$orate" train face --seed -3 -o none.olip
   expect_error "train face holdout" "--holdout 'x' is not among" \
     "$orate" train face --synthetic --synthetic-sentences 2 --holdout x -o none.olip
   expect_ok "train upper-face" "$orate" train upper-face --synthetic-sentences 4 --steps 20 \
