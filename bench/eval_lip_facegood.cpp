@@ -118,7 +118,7 @@ int run(int argc, char** argv) {
   auto recordings = train::read_facegood(dir, config, speeds);
   std::vector<std::string> takes;  // the originals, in order
   for (const auto& r : recordings)
-    if (r.source == r.name) takes.push_back(r.name);
+    if (r.original()) takes.push_back(r.name);
   const auto channels = face::active_mouth_channels();
   const int n = static_cast<int>(takes.size());
   if (only_fold >= n || n < 3) {
@@ -164,7 +164,7 @@ int run(int argc, char** argv) {
     for (const auto& r : recordings) {
       if (r.source == held_out) continue;
       if ((validate || pick_steps) && r.source == validating) {
-        if (r.name == r.source) validation.push_back(r);
+        if (r.original()) validation.push_back(r);
         continue;
       }
       train_set.push_back(r);
@@ -197,7 +197,7 @@ int run(int argc, char** argv) {
     std::vector<double> mean(config.outputs.size());
     double frames = 0;
     for (const auto& r : train_set) {
-      if (r.source != r.name) continue;
+      if (!r.original()) continue;
       for (int i = 0; i < r.inputs.frame_count; ++i, ++frames)
         for (std::size_t c = 0; c < mean.size(); ++c)
           mean[c] += r.targets[static_cast<std::size_t>(i) * mean.size() + c];

@@ -439,10 +439,9 @@ Split split_by_recording(std::vector<Recording> recordings, const std::vector<st
                          double fraction, std::uint64_t seed) {
   if (!(fraction >= 0.0 && fraction < 1.0)) fail("validation fraction {} out of [0, 1)", fraction);
   // The originals decide; copies follow their source into training, or are dropped.
-  auto original = [](const Recording& r) { return r.source.empty() || r.source == r.name; };
   std::vector<std::size_t> order;  // the originals (shuffled when the split is drawn), then copies
   for (std::size_t i = 0; i < recordings.size(); ++i)
-    if (original(recordings[i])) order.push_back(i);
+    if (recordings[i].original()) order.push_back(i);
   std::vector<std::string> validating;
   if (!names.empty()) {
     for (const auto& n : names)
@@ -462,10 +461,10 @@ Split split_by_recording(std::vector<Recording> recordings, const std::vector<st
     return std::find(validating.begin(), validating.end(), n) != validating.end();
   };
   for (std::size_t i = 0; i < recordings.size(); ++i)
-    if (!original(recordings[i]) && !validates(recordings[i].source)) order.push_back(i);
+    if (!recordings[i].original() && !validates(recordings[i].source)) order.push_back(i);
   Split split;
   for (auto i : order)
-    (original(recordings[i]) && validates(recordings[i].name) ? split.validation : split.train)
+    (recordings[i].original() && validates(recordings[i].name) ? split.validation : split.train)
         .push_back(std::move(recordings[i]));
   return split;
 }

@@ -37,6 +37,8 @@ struct Recording {
   face::LipInputs inputs;      // raw features; phonemes all 0 when the recording has none
   std::vector<float> targets;  // inputs.frame_count x outputs, frame-major, in [0, 1]
   bool has_phonemes = false;
+
+  bool original() const { return source.empty() || source == name; }  // not a copy
 };
 
 face::LipModelConfig default_lip_config();
