@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,15 @@ int run(int argc, char** argv) {
   bool validate = false, pick_steps = false;
   std::vector<double> speeds = {0.9, 1.1};
   auto config = train::default_lip_config();
+  // The options that set one number.
+  const std::map<std::string, int*> whole = {
+      {"--steps", &options.max_steps},        {"--fold", &only_fold},
+      {"--past-frames", &config.past_frames}, {"--window", &options.window_frames},
+      {"--model-dim", &config.model_dim},     {"--layers", &config.layers}};
+  const std::map<std::string, double*> real = {
+      {"--minutes", &options.max_minutes},      {"--correlation", &options.correlation_weight},
+      {"--dropout", &options.dropout},          {"--noise", &options.input_noise},
+      {"--learning-rate", &options.learning_rate}};
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--validate" || arg == "--pick-steps") {
@@ -75,32 +85,14 @@ int run(int argc, char** argv) {
       return 2;
     }
     std::string value = argv[++i];
-    if (arg == "--data")
+    if (auto w = whole.find(arg); w != whole.end())
+      *w->second = std::atoi(value.c_str());
+    else if (auto r = real.find(arg); r != real.end())
+      *r->second = std::atof(value.c_str());
+    else if (arg == "--data")
       data = value;
-    else if (arg == "--steps")
-      options.max_steps = std::atoi(value.c_str());
-    else if (arg == "--minutes")
-      options.max_minutes = std::atof(value.c_str());
     else if (arg == "--seed")
       options.seed = std::strtoull(value.c_str(), nullptr, 10);
-    else if (arg == "--fold")
-      only_fold = std::atoi(value.c_str());
-    else if (arg == "--past-frames")
-      config.past_frames = std::atoi(value.c_str());
-    else if (arg == "--correlation")
-      options.correlation_weight = std::atof(value.c_str());
-    else if (arg == "--dropout")
-      options.dropout = std::atof(value.c_str());
-    else if (arg == "--noise")
-      options.input_noise = std::atof(value.c_str());
-    else if (arg == "--window")
-      options.window_frames = std::atoi(value.c_str());
-    else if (arg == "--learning-rate")
-      options.learning_rate = std::atof(value.c_str());
-    else if (arg == "--model-dim")
-      config.model_dim = std::atoi(value.c_str());
-    else if (arg == "--layers")
-      config.layers = std::atoi(value.c_str());
     else if (arg == "--speeds") {
       speeds.clear();
       for (std::size_t at = 0; value != "none" && at < value.size();) {
