@@ -28,8 +28,8 @@ const kNonReaderSeconds = 30;       // a client that does not read is dropped (4
 const kSessionsBackSeconds = 15;    // sessions counted down after clients go
 // The monitor's frames while the server is loaded: no gap over kMaxStallMs (a server that holds
 // up its other sessions). Timing itself is the benchmark's (docs/benchmarks.md, "Live server"):
-// these are shared 2-core VMs whose threads at times stop for a while (a 0.3 ms loop here takes up
-// to 20 ms idle and 95 ms beside this test; CI saw a 275 ms gap with this test running alone).
+// these are shared 2-core VMs whose threads at times stop for a while (`bench/timer_jitter --work`:
+// a 0.5 ms computation took up to 48 ms here; CI saw a 275 ms gap with this test running alone).
 const kMaxStallMs = 1000;
 const kRssSlackBytes = 30 * 1024 * 1024;  // allocator slack after the storm
 const kTooBigTries = 5;             // oversized messages sent (each on its own connection)
