@@ -110,7 +110,7 @@ target_compile_definitions(eval_avatar PRIVATE ORATE_SOURCE_DIR="${PROJECT_SOURC
 orate_apply_warnings(eval_avatar)
 
 # The machine's own timer wake-up jitter at 30 fps, and with --work the stalls of a running thread
-# (a fixed 0.3 ms computation timed): the floor under the live server's late-frame counts
+# (a fixed 0.5 ms computation timed): the floor under the live server's late-frame counts
 # (bench/serve_bench.mjs; docs/benchmarks.md, "Live server").
 #   build/bench/timer_jitter [--seconds 60] [--work]
 add_executable(timer_jitter timer_jitter.cpp)

@@ -1,7 +1,7 @@
 // The machine's own timing jitter, the floor under the live server's frame timing: a thread
 // that sleeps until each frame time at 30 fps for 60 s (nothing else running in this process)
 // and counts how late it wakes. With --work, each wake-up also runs a fixed piece of arithmetic
-// (about 0.3 ms here) and times it: a run that takes tens of milliseconds is the machine stopping
+// (about 0.5 ms here) and times it: a run that takes tens of milliseconds is the machine stopping
 // the thread, as a frame's send in the server can be stopped. Prints Markdown rows.
 //
 //   build/bench/timer_jitter [--seconds 60] [--work]
