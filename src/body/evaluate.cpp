@@ -84,6 +84,10 @@ void check_options(const BodyEvalOptions& o) {
   check_option(kWhat, "voice_fraction", o.voice_fraction, 0.0, 1.0, true);
   check_option(kWhat, "speaking_gap_seconds", o.speaking_gap_seconds, 0.0, 5.0, false);
   check_option(kWhat, "frozen_seconds", o.frozen_seconds, 0.0, 60.0, true);
+  check_option(kWhat, "min_stroke_cm", o.min_stroke_cm, 0.0, 100.0, false);
+  check_option(kWhat, "min_stroke_range_fraction", o.min_stroke_range_fraction, 0.0, 1.0, false);
+  check_option(kWhat, "rest_seconds", o.rest_seconds, 0.0, 5.0, true);
+  check_option(kWhat, "rest_height", o.rest_height, 0.0, 2.0, false);
 }
 
 void check_clip(const Clip& clip, std::string_view what, int min_frames) {
@@ -243,6 +247,58 @@ std::vector<int> salient_joints(const motion::BoneMap& bones) {
   return joints;
 }
 
+// The maxima among `beats` that are strokes: from the strength minimum before the beat to the one
+// after it, some salient joint gets at least the stroke threshold away from where it was at the
+// first (BodyEvalOptions::min_stroke_cm and min_stroke_range_fraction).
+std::vector<int> strokes_only(const std::vector<int>& beats, const std::vector<double>& strength,
+                              const Clip& clip, const motion::BoneMap& bones,
+                              const BodyEvalOptions& o) {
+  if (beats.empty()) return beats;
+  const double units = units_per_metre(clip, bones, o);
+  const std::vector<int> joints = salient_joints(bones);
+  motion::JointTrajectories where = motion::joint_positions(
+      clip, joints, {motion::TrajectorySpace::heading, o.up.normalized()}, &bones);
+  const int n = clip.frame_count();
+  // Positions smoothed as the strength is, so a frame's noise is no stroke.
+  for (int k = 0; k < where.joint_count(); ++k)
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<double> values(u(n));
+      for (int f = 0; f < n; ++f) values[u(f)] = where.at(f, k)[axis];
+      values = moving_average(values, o.smooth_seconds, clip.frame_rate);
+      for (int f = 0; f < n; ++f)
+        where.values[u(f) * joints.size() + u(k)][axis] = values[u(f)];
+    }
+  // The motion's own range: the largest 5-95th percentile extent of a salient joint.
+  double range = 0.0;
+  for (int k = 0; k < where.joint_count(); ++k) {
+    Vec3 extent;
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<double> values(u(n));
+      for (int f = 0; f < n; ++f) values[u(f)] = where.at(f, k)[axis];
+      extent[axis] = percentile(values, 95.0) - percentile(values, 5.0);
+    }
+    range = std::max(range, extent.norm());
+  }
+  const double threshold =
+      std::max(o.min_stroke_cm / kCentimetresPerMetre * units, o.min_stroke_range_fraction * range);
+  std::vector<int> out;
+  for (int beat : beats) {
+    int from = beat, to = beat;
+    while (from > 0 && strength[u(from - 1)] <= strength[u(from)]) --from;
+    while (to + 1 < n && strength[u(to + 1)] <= strength[u(to)]) ++to;
+    double reach = 0.0;
+    for (int f = from; f <= to; ++f)
+      for (int k = 0; k < where.joint_count(); ++k)
+        reach = std::max(reach, (where.at(f, k) - where.at(from, k)).norm());
+    if (reach >= threshold) out.push_back(beat);
+  }
+  return out;
+}
+
+constexpr double kReferenceFps = 30.0;
+constexpr double kTopPercentile = 99.9;
+constexpr double kDegreesPerRadian = 57.29577951308232;
+
 }  // namespace
 
 double beat_alignment_score(std::span<const double> beats, std::span<const double> targets,
@@ -305,8 +361,9 @@ RhythmScores rhythm_alignment(const Clip& clip, const motion::BoneMap& bones,
   std::sort(onsets.begin(), onsets.end());
 
   RhythmScores out;
-  out.maxima =
-      align_beats(find_beats(strength, fps, false, options), fps, onsets, speech.duration, options);
+  out.maxima = align_beats(
+      strokes_only(find_beats(strength, fps, false, options), strength, clip, bones, options), fps,
+      onsets, speech.duration, options);
   out.minima =
       align_beats(find_beats(strength, fps, true, options), fps, onsets, speech.duration, options);
   out.motion_beats = static_cast<int>(out.maxima.beat_times.size());
@@ -581,6 +638,115 @@ DiversityScores diversity(const Clip& a, const Clip& b, const motion::BoneMap& b
     for (int k = 0; k < pa.joint_count(); ++k) sum += (pa.at(f, k) - pb.at(f, k)).norm();
   const double mean = sum / (static_cast<double>(pa.frame_count) * pa.joint_count());
   return {mean / units * kCentimetresPerMetre, mean / motion::leg_length(a.skeleton, bones)};
+}
+
+AngularMotion angular_motion(const Clip& clip, const motion::BoneMap& bones,
+                             const BodyEvalOptions& options) {
+  check_options(options);
+  check_clip(clip, "the motion", 3);
+  struct Group {
+    const char* name;
+    Bone left, right;
+  };
+  const Group groups[] = {{"shoulder", Bone::left_shoulder, Bone::right_shoulder},
+                          {"upper_arm", Bone::left_upper_arm, Bone::right_upper_arm},
+                          {"forearm", Bone::left_lower_arm, Bone::right_lower_arm},
+                          {"hand", Bone::left_hand, Bone::right_hand}};
+  const int hips = bones.require(Bone::hips);
+  const int n = clip.frame_count();
+  const double fps = clip.frame_rate;
+  // Orientation of every joint relative to the hips, per frame.
+  std::vector<std::vector<motion::Quat>> relative(u(n));
+  std::vector<motion::Transform> world;
+  for (int f = 0; f < n; ++f) {
+    motion::forward_kinematics(clip.skeleton, clip.frames[u(f)], world);
+    const motion::Quat to_hips = world[u(hips)].rotation.conjugate();
+    relative[u(f)].reserve(world.size());
+    for (const auto& t : world) relative[u(f)].push_back((to_hips * t.rotation).normalized());
+  }
+  const double speed_scale = fps / kReferenceFps * kDegreesPerRadian;
+  const double acceleration_scale = fps * fps / (kReferenceFps * kReferenceFps) * kDegreesPerRadian;
+  AngularMotion out;
+  for (const Group& group : groups) {
+    std::vector<int> joints;
+    for (Bone bone : {group.left, group.right})
+      if (auto joint = bones.find(bone)) joints.push_back(*joint);
+    if (joints.empty()) continue;
+    JointGroupTurning g;
+    g.group = group.name;
+    std::vector<double> speeds, accelerations;
+    for (int joint : joints) {
+      Vec3 previous = Vec3::Zero();
+      for (int f = 1; f < n; ++f) {
+        // Angular velocity in radians per frame (the hips' frame).
+        const Vec3 omega =
+            motion::angular_velocity(relative[u(f - 1)][u(joint)], relative[u(f)][u(joint)], 1.0);
+        const double speed = omega.norm() * speed_scale;
+        speeds.push_back(speed);
+        if (speed > g.max_speed) {
+          g.max_speed = speed;
+          g.max_speed_time = f / fps;
+          g.max_speed_joint = clip.skeleton.joint(joint).name;
+        }
+        if (f >= 2) {
+          const double acceleration = (omega - previous).norm() * acceleration_scale;
+          accelerations.push_back(acceleration);
+          if (acceleration > g.max_acceleration) {
+            g.max_acceleration = acceleration;
+            g.max_acceleration_time = f / fps;
+            g.max_acceleration_joint = clip.skeleton.joint(joint).name;
+          }
+        }
+        previous = omega;
+      }
+    }
+    g.p999_speed = percentile(speeds, kTopPercentile);
+    g.p999_acceleration = percentile(accelerations, kTopPercentile);
+    out.max_speed = std::max(out.max_speed, g.max_speed);
+    out.max_acceleration = std::max(out.max_acceleration, g.max_acceleration);
+    out.groups.push_back(std::move(g));
+  }
+  if (out.groups.empty()) fail("body evaluation: the skeleton has no mapped arm bones");
+  return out;
+}
+
+RestAtEnds rest_at_ends(const Clip& clip, const motion::BoneMap& bones,
+                        const BodyEvalOptions& options) {
+  check_options(options);
+  check_clip(clip, "the motion", 2);
+  const double units = units_per_metre(clip, bones, options);
+  const std::vector<int> joints = {bones.require(Bone::hips), bones.require(Bone::neck),
+                                   bones.require(Bone::left_hand), bones.require(Bone::right_hand)};
+  const motion::JointTrajectories where = motion::joint_positions(clip, joints);
+  const Vec3 up = options.up.normalized();
+  const int n = clip.frame_count();
+  const double limit =
+      options.still_speed_cm_per_s / kCentimetresPerMetre * units / clip.frame_rate;
+  const auto quiet = [&](int f, int g) {  // the step from frame g to frame f
+    const Vec3 hips_step = where.at(f, 0) - where.at(g, 0);
+    for (int k = 2; k <= 3; ++k)
+      if ((where.at(f, k) - where.at(g, k) - hips_step).norm() >= limit) return false;
+    return true;
+  };
+  const auto height = [&](int f) {
+    const double hips = where.at(f, 0).dot(up), neck = where.at(f, 1).dot(up);
+    const double hand = std::max(where.at(f, 2).dot(up), where.at(f, 3).dot(up));
+    return neck > hips ? (hand - hips) / (neck - hips) : 0.0;
+  };
+  RestAtEnds out;
+  int f = 1;
+  while (f < n && quiet(f, f - 1)) ++f;
+  out.start_still_seconds = (f - 1) / clip.frame_rate;
+  f = n - 2;
+  while (f >= 0 && quiet(f + 1, f)) --f;
+  out.end_still_seconds = (n - 2 - f) / clip.frame_rate;
+  out.start_hand_height = height(0);
+  out.end_hand_height = height(n - 1);
+  const double needed = options.rest_seconds - kTimeEpsilon;
+  out.starts_at_rest =
+      out.start_still_seconds >= needed && out.start_hand_height <= options.rest_height;
+  out.ends_at_rest = out.end_still_seconds >= needed && out.end_hand_height <= options.rest_height;
+  return out;
 }
 
 double guess_units_per_metre(const motion::Skeleton& skeleton, const motion::BoneMap& bones) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "orate/core/error.hpp"
 #include "orate/motion/bone_map.hpp"
@@ -65,6 +66,7 @@ BodyPlanSummary read_body_plan(const nlohmann::json& performance, const std::str
     previous_take = take;
     previous_end = number(node, "end_frame", where);
     const std::string kind = string_field(node, "kind", where);
+    summary.node_kinds.push_back(kind);
     if (kind == "beat") continue;
     const auto semantic = text::semantic_kind_named(kind);
     if (!semantic) fail("{} has unknown kind '{}'", where, kind);
@@ -126,7 +128,15 @@ BodyEvalReport evaluate_body(const BodyEvalInput& input) {
   report.rhythm = body::rhythm_alignment(input.motion, bones, input.speech, input.options);
   report.skating = body::foot_skating(input.motion, bones, input.options);
   report.still = body::still_while_speaking(input.motion, bones, input.speech, input.options);
+  report.turning = body::angular_motion(input.motion, bones, input.options);
+  report.rest = body::rest_at_ends(input.motion, bones, input.options);
   if (input.plan) {
+    std::map<std::string, int> counts;
+    for (const auto& kind : input.plan->node_kinds) ++counts[kind];
+    for (const auto& [kind, count] : counts)
+      report.kinds.push_back({kind, count, static_cast<double>(count) / input.plan->node_kinds.size()});
+    std::stable_sort(report.kinds.begin(), report.kinds.end(),
+                     [](const KindShare& a, const KindShare& b) { return a.nodes > b.nodes; });
     report.roughness = body::transition_roughness(input.motion, bones, input.plan->joins, input.options);
     report.coverage = body::semantic_coverage(input.plan->tags, input.plan->gestures, input.options);
     report.fallback_tags = input.plan->fallback_tags;
@@ -155,6 +165,27 @@ std::string format_report(const BodyEvalReport& r) {
                      "{} stretches over {:g} s\n", 100.0 * r.still.still_fraction,
                      r.still.speaking_seconds, r.still.longest_seconds, r.still.longest_start,
                      r.still.frozen_stretches, r.frozen_seconds);
+  for (const auto& g : r.turning.groups)
+    out += fmt::format("turning, {}: max {:.1f} deg/frame ({} at {:.2f} s), p99.9 {:.1f}; "
+                       "acceleration max {:.1f} deg/frame^2 ({} at {:.2f} s), p99.9 {:.1f} (30 fps frames)\n",
+                       g.group, g.max_speed, g.max_speed_joint, g.max_speed_time, g.p999_speed,
+                       g.max_acceleration, g.max_acceleration_joint, g.max_acceleration_time,
+                       g.p999_acceleration);
+  const auto rest = [](bool at_rest, double still, double height) {
+    return fmt::format("{} (hands still {:.2f} s, higher wrist at {:.2f} of hips to neck)",
+                       at_rest ? "at rest" : "not at rest", still, height);
+  };
+  out += fmt::format("start: {}\n", rest(r.rest.starts_at_rest, r.rest.start_still_seconds,
+                                          r.rest.start_hand_height));
+  out += fmt::format("end: {}\n", rest(r.rest.ends_at_rest, r.rest.end_still_seconds,
+                                        r.rest.end_hand_height));
+  if (!r.kinds.empty()) {
+    out += "kinds:";
+    for (std::size_t i = 0; i < r.kinds.size(); ++i)
+      out += fmt::format("{} {} {:.0f}% ({})", i ? "," : "", r.kinds[i].kind,
+                         100.0 * r.kinds[i].share, r.kinds[i].nodes);
+    out += "\n";
+  }
   if (r.roughness)
     out += fmt::format("transition roughness: {:.2f} (peak join jerk / in-clip p99; mean per join "
                        "{:.2f}, {} joins)\n", r.roughness->roughness, r.roughness->mean_join_ratio,
@@ -202,6 +233,33 @@ nlohmann::ordered_json to_json(const BodyEvalReport& r) {
   still["longest_start"] = rounded(r.still.longest_start);
   still["frozen_stretches"] = r.still.frozen_stretches;
   still["frozen_seconds"] = r.frozen_seconds;
+  auto& turning = j["turning"];
+  turning["unit"] = "degrees per frame at 30 fps (acceleration: per frame, per frame)";
+  turning["max_speed"] = rounded(r.turning.max_speed);
+  turning["max_acceleration"] = rounded(r.turning.max_acceleration);
+  for (const auto& g : r.turning.groups) {
+    auto& o = turning["groups"][g.group];
+    o["max_speed"] = rounded(g.max_speed);
+    o["max_speed_joint"] = g.max_speed_joint;
+    o["max_speed_time"] = rounded(g.max_speed_time);
+    o["p999_speed"] = rounded(g.p999_speed);
+    o["max_acceleration"] = rounded(g.max_acceleration);
+    o["max_acceleration_joint"] = g.max_acceleration_joint;
+    o["max_acceleration_time"] = rounded(g.max_acceleration_time);
+    o["p999_acceleration"] = rounded(g.p999_acceleration);
+  }
+  auto& rest = j["rest"];
+  rest["starts_at_rest"] = r.rest.starts_at_rest;
+  rest["start_still_seconds"] = rounded(r.rest.start_still_seconds);
+  rest["start_hand_height"] = rounded(r.rest.start_hand_height);
+  rest["ends_at_rest"] = r.rest.ends_at_rest;
+  rest["end_still_seconds"] = rounded(r.rest.end_still_seconds);
+  rest["end_hand_height"] = rounded(r.rest.end_hand_height);
+  if (!r.kinds.empty()) {
+    auto& kinds = j["kinds"] = nlohmann::ordered_json::array();
+    for (const auto& k : r.kinds)
+      kinds.push_back({{"kind", k.kind}, {"nodes", k.nodes}, {"share", rounded(k.share)}});
+  }
   if (r.roughness) {
     j["roughness"]["value"] = rounded(r.roughness->roughness);
     j["roughness"]["mean_join_ratio"] = rounded(r.roughness->mean_join_ratio);

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <random>
+#include <algorithm>
 #include <vector>
 
 #include "body_test_support.hpp"
@@ -43,8 +45,8 @@ constexpr double kSpeedToleranceCmPerS = 1e-6;
 constexpr double kSmoothRoughness = 1.5;
 // A 5 cm jump of the whole body at a join dwarfs every jerk of the gesturing.
 constexpr double kJumpRoughness = 10.0;
-// The ZEGGS take's strokes against its own speech: the lowest z-score worth asserting (4.35 with
-// the default options).
+// The ZEGGS take's strokes against its own speech: the lowest z-score worth asserting (4.25 with
+// the default options; 4.35 before the stroke floor).
 constexpr double kHumanStrokeZ = 2.0;
 
 std::size_t u(int i) {
@@ -205,6 +207,82 @@ TEST(FindBeats, NeedsProminence) {
   loose.min_prominence = 0.0;
   EXPECT_THAT(find_beats(curve, kFps, false, loose), ::testing::ElementsAre(15, 37, 60));
   EXPECT_TRUE(find_beats(std::vector<double>(30, 1.0), kFps, false).empty());  // a plateau
+}
+
+// A figure with lowered arms (turned 75 degrees down about Z): still for `still_before` s, then its right forearm swings 60 degrees
+// back and forth once a second, then still again for `still_after` s.
+Clip clip_with_rests(double still_before, double moving, double still_after, double fps = kFps) {
+  Clip clip;
+  clip.skeleton = motion::test::make_mixamo_skeleton();
+  clip.frame_rate = fps;
+  const motion::BoneMap bones = motion::map_bones(clip.skeleton);
+  const int left = bones.require(Bone::left_upper_arm), right = bones.require(Bone::right_upper_arm);
+  const int forearm = bones.require(Bone::right_lower_arm);
+  const auto frames = static_cast<int>(std::lround((still_before + moving + still_after) * fps));
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / fps - still_before;
+    motion::Pose pose = clip.skeleton.rest_pose();
+    pose.rotations[u(left)] = motion::quat_from_euler_degrees({-75.0, 0.0, 0.0}, motion::EulerOrder{});
+    pose.rotations[u(right)] = motion::quat_from_euler_degrees({75.0, 0.0, 0.0}, motion::EulerOrder{});
+    const double swing = t > 0.0 && t < moving ? 30.0 * (1.0 - std::cos(2.0 * std::numbers::pi * t)) : 0.0;
+    // Euler order z, x, y: the last angle turns about the forearm's Y, bending it forward.
+    pose.rotations[u(forearm)] = motion::quat_from_euler_degrees({0.0, 0.0, -swing}, motion::EulerOrder{});
+    clip.frames.push_back(pose);
+  }
+  return clip;
+}
+
+TEST(AngularMotion, TurnsInDegreesPerFrameAt30Fps) {
+  // The forearm turns 30 (1 - cos 2 pi t) degrees: peak rate 60 pi deg/s = 6.28 deg per 30 fps
+  // frame; its acceleration peaks at 120 pi^2 deg/s^2 = 1.32 deg per frame^2 (sampled: 1.31).
+  for (double fps : {30.0, 60.0}) {
+    const Clip clip = clip_with_rests(0.5, 2.0, 0.5, fps);
+    const AngularMotion turning = angular_motion(clip, motion::map_bones(clip.skeleton));
+    ASSERT_EQ(turning.groups.size(), 4u);
+    EXPECT_EQ(turning.groups[2].group, "forearm");
+    EXPECT_NEAR(turning.groups[2].max_speed, 6.27, 0.02) << fps;
+    EXPECT_EQ(turning.groups[2].max_speed_joint, "RightForeArm");
+    EXPECT_NEAR(turning.groups[2].max_acceleration, 1.31, 0.02) << fps;
+    // The hand rides on the forearm: relative to the hips it turns as much.
+    EXPECT_NEAR(turning.groups[3].max_speed, turning.groups[2].max_speed, 1e-6);
+    EXPECT_LT(turning.groups[1].max_speed, 1e-9);  // the upper arms hold still
+  }
+}
+
+TEST(AngularMotion, ASnapIsItsAngleInOneFrame) {
+  Clip clip = clip_with_rests(1.0, 0.0, 1.0);
+  const int hand = motion::map_bones(clip.skeleton).require(Bone::right_hand);
+  for (int f = 15; f < clip.frame_count(); ++f)
+    clip.frames[u(f)].rotations[u(hand)] =
+        motion::quat_from_euler_degrees({54.0, 0.0, 0.0}, motion::EulerOrder{});
+  const AngularMotion turning = angular_motion(clip, motion::map_bones(clip.skeleton));
+  EXPECT_NEAR(turning.groups[3].max_speed, 54.0, 1e-6);
+  EXPECT_NEAR(turning.groups[3].max_speed_time, 0.5, 1e-9);
+  // Its angular velocity jumps from 0 to 54 and back to 0.
+  EXPECT_NEAR(turning.groups[3].max_acceleration, 54.0, 1e-6);
+  EXPECT_NEAR(turning.max_speed, 54.0, 1e-6);
+}
+
+TEST(RestAtEnds, StillLowHandsAtBothEnds) {
+  const Clip clip = clip_with_rests(0.5, 2.0, 0.3);
+  const motion::BoneMap bones = motion::map_bones(clip.skeleton);
+  const RestAtEnds rest = rest_at_ends(clip, bones);
+  EXPECT_TRUE(rest.starts_at_rest);
+  EXPECT_TRUE(rest.ends_at_rest);
+  EXPECT_NEAR(rest.start_still_seconds, 0.5, 1.5 / kFps);
+  EXPECT_NEAR(rest.end_still_seconds, 0.3, 1.5 / kFps);
+  EXPECT_LT(rest.start_hand_height, 0.0);  // lowered arms: the wrists below the hips
+
+  const Clip moving = clip_with_rests(0.0, 2.5, 0.0);
+  const RestAtEnds busy = rest_at_ends(moving, bones);
+  EXPECT_FALSE(busy.starts_at_rest);
+  EXPECT_LT(busy.start_still_seconds, 0.1);
+  // T-pose hands still, but at shoulder height: not at rest.
+  Clip raised = clip_with_rests(1.0, 0.0, 0.0);
+  for (auto& pose : raised.frames) pose = raised.skeleton.rest_pose();
+  const RestAtEnds high = rest_at_ends(raised, bones);
+  EXPECT_GT(high.start_hand_height, 0.5);
+  EXPECT_FALSE(high.starts_at_rest);
 }
 
 TEST(SemanticCoverage, CountsTagsWithAGestureOfTheirKindNearby) {
@@ -477,6 +555,65 @@ TEST(ZeggsReference, HumanMotionAgainstItsSpeech) {
   EXPECT_GT(rms.maxima.z_score, rms.minima.z_score + kHumanStrokeZ);
   EXPECT_GT(rms.envelope_correlation, 0.0);
   EXPECT_GT(skating.contact_fraction, 0.5);
+}
+
+// The rhythm measure on the issue 18 references: the same motion reversed in time, and a still
+// pose (the take's first frame) with capture-like noise, which must score no rhythm.
+TEST(ZeggsReference, ReversedAndStillWithNoise) {
+  const auto bvh = orate::test::data_file("mocap/zeggs/067_Speech_2_x_1_0.bvh");
+  const auto wav = orate::test::data_file("mocap/zeggs/067_Speech_2_x_1_0.wav");
+  if (bvh.empty() || wav.empty()) GTEST_SKIP() << "shared data not available";
+  const Clip clip = motion::read_bvh(bvh);
+  const motion::BoneMap bones = motion::map_bones(clip.skeleton, bvh.string());
+  BodyEvalOptions options;
+  options.up = motion::detect_up_axis(clip, bones);
+  const audio::AudioBuffer speech_audio = audio::load_audio(wav);
+  audio::FeatureOptions feature_options;
+  feature_options.fps = clip.frame_rate;
+  const audio::Features features = audio::extract_features(speech_audio, feature_options);
+  SpeechRhythm speech;
+  speech.onsets = features.onsets;
+  speech.envelope = features.rms;
+  speech.envelope_rate = features.fps;
+  speech.duration = speech_audio.duration();
+
+  Clip reversed = clip;
+  std::reverse(reversed.frames.begin(), reversed.frames.end());
+  // Still with noise: every joint's rotation off by up to ~0.3 degrees, the root by ~1 mm (the
+  // take is in centimetres), fresh each frame.
+  Clip noisy = clip;
+  std::mt19937 random(18);
+  std::normal_distribution<double> degrees(0.0, 0.3), centimetres(0.0, 0.1);
+  for (auto& pose : noisy.frames) {
+    pose = clip.frames.front();
+    for (auto& rotation : pose.rotations)
+      rotation = rotation * motion::quat_from_euler_degrees(
+                                {degrees(random), degrees(random), degrees(random)},
+                                motion::EulerOrder{});
+    pose.translations[0] += Vec3(centimetres(random), centimetres(random), centimetres(random));
+  }
+  const RhythmScores real = rhythm_alignment(clip, bones, speech, options);
+  const RhythmScores back = rhythm_alignment(reversed, bones, speech, options);
+  const RhythmScores still = rhythm_alignment(noisy, bones, speech, options);
+  BodyEvalOptions no_floor = options;
+  no_floor.min_stroke_cm = 0.0;
+  no_floor.min_stroke_range_fraction = 0.0;
+  const RhythmScores still_unfloored = rhythm_alignment(noisy, bones, speech, no_floor);
+  std::printf("ZEGGS 067 strokes: real %d beats z %.2f; reversed %d beats z %.2f; still + noise "
+              "%d beats z %.2f (without the stroke floor: %d beats z %.2f); envelope r %.3f / "
+              "%.3f / %.3f\n",
+              real.motion_beats, real.maxima.z_score, back.motion_beats, back.maxima.z_score,
+              still.motion_beats, still.maxima.z_score, still_unfloored.motion_beats,
+              still_unfloored.maxima.z_score, real.envelope_correlation_at_zero,
+              back.envelope_correlation_at_zero, still.envelope_correlation_at_zero);
+  EXPECT_GT(real.maxima.z_score, kHumanStrokeZ);
+  // The noise's wiggles are found as beats without the floor, and none is a stroke with it.
+  EXPECT_GT(still_unfloored.motion_beats, 10);
+  EXPECT_EQ(still.motion_beats, 0);
+  EXPECT_EQ(still.maxima.z_score, 0.0);
+  // The floor keeps nearly all of the human's strokes.
+  const RhythmScores real_unfloored = rhythm_alignment(clip, bones, speech, no_floor);
+  EXPECT_GE(real.motion_beats, real_unfloored.motion_beats * 9 / 10);
 }
 
 }  // namespace

@@ -221,10 +221,13 @@ PY
   expect_ok "animate body other seed" "$orate" animate --motion-db gestures.omdb --seed 4 -o other.bvh \
     --text "Hello everyone! We have waited for this meeting for a very long time, and there is a lot to talk about. So now, please put your hands up."
   expect_ok "eval body" "$orate" eval body body.bvh --audio body.wav --performance body.json --other other.bvh -o report.json
-  for line in "strokes (strength maxima)" "foot skating" "transition roughness" "semantic coverage: 1.00" "diversity"; do
+  for line in "strokes (strength maxima)" "foot skating" "transition roughness" "semantic coverage: 1.00" "diversity" \
+      "turning, forearm: max" "turning, hand: max" "start: " "end: " "kinds: "; do
     grep -q "$line" out.log && ok || bad "eval body: no '$line' in $(cat out.log)"
   done
-  python3 -c "import json; r = json.load(open('report.json')); assert r['semantic_coverage']['tags'] == 2, r" \
+  python3 -c "import json; r = json.load(open('report.json')); assert r['semantic_coverage']['tags'] == 2, r; \
+assert set(r['turning']['groups']) >= {'upper_arm', 'forearm', 'hand'}, r; \
+assert abs(sum(k['share'] for k in r['kinds']) - 1) < 0.01, r; assert 'starts_at_rest' in r['rest'], r" \
     || bad "eval body JSON"
   expect_ok "animate face only" "$orate" animate --text hi --no-body -o faceonly.json
   expect_error "eval body without plan" "no \"body\" object" "$orate" eval body body.bvh --audio body.wav --performance faceonly.json

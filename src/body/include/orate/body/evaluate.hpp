@@ -23,6 +23,7 @@
 #pragma once
 
 #include <span>
+#include <string>
 #include <vector>
 
 #include "orate/body/motion_database.hpp"
@@ -94,6 +95,20 @@ struct BodyEvalOptions {
   double speaking_gap_seconds = 0.5;
   // A still stretch longer than this (seconds, (0, 60], default 2) counts as frozen.
   double frozen_seconds = 2.0;
+
+  // Beats must be strokes: the salient joints must travel at least this far (cm, the farthest
+  // any one of them gets from where it was at the beat's preceding minimum, within the stroke,
+  // in heading space), [0, 100], default 2 ...
+  double min_stroke_cm = 2.0;
+  // ... and at least this share of the motion's own range (the 95th percentile over the salient
+  // joints of their 5-95th percentile extent in heading space), [0, 1], default 0.05. Without
+  // these, the wiggles of a still pose with noise score as strokes (docs/body-eval.md).
+  double min_stroke_range_fraction = 0.05;
+
+  // Start and end at rest: still for this long, seconds, (0, 5], default 0.2, with the higher
+  // wrist below this share of the way from the hips to the neck, [0, 2], default 0.5.
+  double rest_seconds = 0.2;
+  double rest_height = 0.5;
 };
 
 // One beat alignment: motion beats (maxima or minima of motion strength) against the onsets.
@@ -166,6 +181,43 @@ struct StillWhileSpeaking {
   int frozen_stretches = 0;        // runs longer than frozen_seconds
 };
 
+// How fast the arm joints turn (issue 18: snaps). Per joint, its orientation relative to the hips
+// (so the whole body turning does not count) at each frame; speed = the angle it turns from one
+// frame to the next, acceleration = the change of its angular velocity vector from one frame to
+// the next. Both in degrees per frame at 30 fps whatever the clip's rate (deg/s / 30 and
+// deg/s^2 / 900), the unit of the smoothness bars.
+struct JointGroupTurning {
+  std::string group;                 // "shoulder", "upper_arm", "forearm", "hand"
+  double max_speed = 0.0;            // deg per 30 fps frame
+  double p999_speed = 0.0;           // its 99.9th percentile over the group's frames and joints
+  double max_speed_time = 0.0;       // seconds: the frame where the maximum is reached
+  std::string max_speed_joint;       // and the joint's name
+  double max_acceleration = 0.0;     // deg per 30 fps frame, per frame
+  double p999_acceleration = 0.0;
+  double max_acceleration_time = 0.0;
+  std::string max_acceleration_joint;
+};
+
+struct AngularMotion {
+  std::vector<JointGroupTurning> groups;  // shoulder, upper_arm, forearm, hand (both sides)
+  // The largest over the groups.
+  double max_speed = 0.0;
+  double max_acceleration = 0.0;
+};
+
+// At rest at the start and end: the hands still and low. `start_still_seconds`: how long from
+// frame 0 both wrists stay under the still speed (relative to the hips); `start_hand_height`: the
+// higher wrist at frame 0, as a share of the way from the hips to the neck (0 at the hips, 1 at
+// the neck); the same at the end, counted back from the last frame.
+struct RestAtEnds {
+  double start_still_seconds = 0.0;
+  double start_hand_height = 0.0;
+  double end_still_seconds = 0.0;
+  double end_hand_height = 0.0;
+  bool starts_at_rest = false;  // still for at least rest_seconds, hands below rest_height
+  bool ends_at_rest = false;
+};
+
 struct DiversityScores {
   double mean_distance_cm = 0.0;
   double mean_distance_leg_lengths = 0.0;
@@ -215,6 +267,14 @@ FootSkating foot_skating(const motion::Clip& clip, const motion::BoneMap& bones,
 StillWhileSpeaking still_while_speaking(const motion::Clip& clip, const motion::BoneMap& bones,
                                         const SpeechRhythm& speech,
                                         const BodyEvalOptions& options = {});
+
+// Turning speed and acceleration of the arm joints (JointGroupTurning). Needs the arm bones
+// (shoulders optional: a skeleton without them has no shoulder group).
+AngularMotion angular_motion(const motion::Clip& clip, const motion::BoneMap& bones,
+                             const BodyEvalOptions& options = {});
+
+RestAtEnds rest_at_ends(const motion::Clip& clip, const motion::BoneMap& bones,
+                        const BodyEvalOptions& options = {});
 
 // Two clips of the same skeleton (same joint names) and frame count, e.g. two seeds.
 DiversityScores diversity(const motion::Clip& a, const motion::Clip& b,

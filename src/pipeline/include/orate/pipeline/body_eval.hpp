@@ -31,6 +31,14 @@ struct BodyPlanSummary {
   std::vector<body::SemanticCue> tags;             // timed semantic tags with a gesture kind
   int fallback_tags = 0;  // tags whose kind the database lacks (beat_fallback): not counted
   std::vector<body::PerformedGesture> gestures;    // semantic nodes of the plan
+  std::vector<std::string> node_kinds;  // every planned node's kind ("beat" or a semantic kind)
+};
+
+// The share of each kind among the planned nodes, largest first (ties by name).
+struct KindShare {
+  std::string kind;
+  int nodes = 0;
+  double share = 0.0;
 };
 
 struct BodyEvalInput {
@@ -48,9 +56,12 @@ struct BodyEvalReport {
   body::RhythmScores rhythm;
   body::FootSkating skating;
   body::StillWhileSpeaking still;
+  body::AngularMotion turning;
+  body::RestAtEnds rest;
   double frozen_seconds = 2.0;  // the options' frozen_seconds the stretches were counted with
   std::optional<body::RoughnessScores> roughness;
   std::optional<body::SemanticCoverage> coverage;
+  std::vector<KindShare> kinds;  // with a plan
   int fallback_tags = 0;
   std::optional<body::DiversityScores> diversity;
 };
