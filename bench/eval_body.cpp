@@ -147,7 +147,7 @@ pipeline::BodyEvalReport evaluate(const body::MotionDatabase& db, const motion::
   pipeline::BodyEvalInput input;
   input.motion = clip;
   input.speech = speech;
-  input.plan = pipeline::BodyPlanSummary{body::join_times(db, plan), {}, 0, {}};
+  input.plan = pipeline::BodyPlanSummary{body::join_times(db, plan), {}, 0, {}, {}};
   if (other) input.other = *other;
   return pipeline::evaluate_body(input);
 }

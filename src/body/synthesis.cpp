@@ -1,8 +1,10 @@
 #include "orate/body/synthesis.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "orate/core/error.hpp"
@@ -59,6 +61,10 @@ void check_options(const SynthesisOptions& o) {
          kMaxLockBlendSeconds);
   check_option("synthesis", "pause_calm_seconds", o.pause_calm_seconds, 0.0, 5.0);
   check_option("synthesis", "pause_ramp_seconds", o.pause_ramp_seconds, 0.0, 2.0);
+  check_option("synthesis", "max_arm_turn_degrees", o.max_arm_turn_degrees, 0.0, 180.0);
+  check_option("synthesis", "max_arm_turn_change_degrees", o.max_arm_turn_change_degrees, 0.0, 180.0);
+  check_option("synthesis", "rest_hold_seconds", o.rest_hold_seconds, 0.0, 2.0);
+  check_option("synthesis", "rest_blend_seconds", o.rest_blend_seconds, 0.0, 2.0);
 }
 
 void check_plan(const MotionDatabase& db, const RetrievalPlan& plan) {
@@ -372,6 +378,146 @@ void lock_feet(const MotionDatabase& db, const SynthesisOptions& options, motion
 
 }  // namespace
 
+// The turn about the up axis and move on the ground taking `pose`'s heading frame onto
+// `target`'s (for apply_root_transform).
+Transform heading_alignment(const MotionDatabase& db, const Pose& pose, const Pose& target,
+                            std::vector<Transform>& world) {
+  motion::forward_kinematics(db.skeleton, target, world);
+  const Transform wanted = motion::heading_frame(world, db.bones, db.up);
+  motion::forward_kinematics(db.skeleton, pose, world);
+  const Transform own = motion::heading_frame(world, db.bones, db.up);
+  Transform align;
+  align.rotation = (wanted.rotation * own.rotation.inverse()).normalized();
+  align.position = wanted.position - align.rotation * own.position;
+  return align;
+}
+
+// `pose` turned and moved on the ground so that its heading frame is `target`'s.
+Pose on_heading_of(const MotionDatabase& db, Pose pose, const Pose& target,
+                   std::vector<Transform>& world) {
+  apply_root_transform(db.skeleton, heading_alignment(db, pose, target, world), pose);
+  return pose;
+}
+
+// Start at rest: the idle pose held, then inertialized into the motion over rest_blend_seconds.
+void start_at_rest(const MotionDatabase& db, const Pose& idle, const SynthesisOptions& options,
+                   motion::Clip& clip) {
+  const int n = clip.frame_count();
+  const int hold = std::min(n, static_cast<int>(std::lround(options.rest_hold_seconds * clip.frame_rate)));
+  const int window = static_cast<int>(std::lround(options.rest_blend_seconds * clip.frame_rate));
+  std::vector<Transform> world;
+  const Pose rest = on_heading_of(db, idle, clip.frames.front(), world);
+  for (int f = 0; f < hold; ++f) clip.frames[u(f)] = rest;
+  if (hold >= n) return;
+  const Pose& first = clip.frames[u(hold)];
+  const Inertialization d =
+      inertialize(rest, rest, first, hold + 1 < n ? clip.frames[u(hold + 1)] : first, window);
+  for (int k = 0; k < window && hold + k < n; ++k)
+    apply_inertialization(d, k, window, clip.frames[u(hold + k)]);
+}
+
+// End at rest: every joint eased into the idle pose (on each frame's own heading frame, so the
+// body stays where it stands), then held.
+void end_at_rest(const MotionDatabase& db, const Pose& idle, const SynthesisOptions& options,
+                 motion::Clip& clip) {
+  const int n = clip.frame_count();
+  const int hold = static_cast<int>(std::lround(options.rest_hold_seconds * clip.frame_rate));
+  const int blend = static_cast<int>(std::lround(options.rest_blend_seconds * clip.frame_rate));
+  const int first = std::max(0, n - hold - blend);
+  std::vector<Transform> world;
+  for (int f = first; f < n; ++f) {
+    Pose& pose = clip.frames[u(f)];
+    const double w = ramp(f - first + 1, std::max(1, blend));
+    const Pose rest = on_heading_of(db, idle, pose, world);
+    for (std::size_t j = 0; j < pose.rotations.size(); ++j) {
+      pose.rotations[j] = motion::slerp_shortest(pose.rotations[j], rest.rotations[j], w);
+      pose.translations[j] += w * (rest.translations[j] - pose.translations[j]);
+    }
+  }
+}
+
+// The arm turning limits (SynthesisOptions::max_arm_turn_degrees): per side, from the shoulder
+// to the hand, each joint's orientation relative to the hips is tracked by a limiter whose
+// angular velocity (a rotation vector per frame) moves towards the step that would reach the
+// motion's orientation, by at most the change limit per frame, never faster than the speed limit,
+// and, while catching up, no faster than it could stop within the remaining angle. Each joint's
+// local rotation is then taken relative to its limited parent, so the children ride on it.
+void limit_arm_turning(const MotionDatabase& db, const SynthesisOptions& options,
+                       const SynthesisContinuation* from, motion::Clip& clip) {
+  constexpr double kReferenceFps = 30.0, kRadians = 3.14159265358979323846 / 180.0;
+  const double speed_limit = options.max_arm_turn_degrees * kRadians * kReferenceFps / clip.frame_rate;
+  const double change_limit = options.max_arm_turn_change_degrees * kRadians *
+                              (kReferenceFps / clip.frame_rate) * (kReferenceFps / clip.frame_rate);
+  if (speed_limit <= 0.0 || change_limit <= 0.0 || clip.frames.empty()) return;
+  const motion::BoneMap& bones = db.bones;
+  const auto hips = bones.find(motion::Bone::hips);
+  if (!hips) return;
+  using motion::Bone;
+  std::vector<int> chain;  // both arms, each parent before its child
+  for (const auto& side : {std::array{Bone::left_shoulder, Bone::left_upper_arm, Bone::left_lower_arm, Bone::left_hand},
+                           std::array{Bone::right_shoulder, Bone::right_upper_arm, Bone::right_lower_arm, Bone::right_hand}})
+    for (Bone bone : side)
+      if (auto joint = bones.find(bone)) chain.push_back(*joint);
+  if (chain.empty()) return;
+  const motion::Skeleton& skeleton = clip.skeleton;
+  const std::size_t joints = u(skeleton.size());
+  // The joints between the hips and the chain (spine, shoulders, arms), parents first (a
+  // skeleton lists every parent before its children): their orientations relative to the hips
+  // are products of local rotations, no full forward kinematics needed.
+  std::vector<char> needed(joints, 0);
+  for (int j : chain)
+    for (int k = j; k != *hips; k = skeleton.joint(k).parent) {
+      if (k < 0) return;  // an arm not under the hips: nothing to measure it against
+      needed[u(k)] = 1;
+    }
+  std::vector<int> path;
+  for (int j = 0; j < skeleton.size(); ++j)
+    if (needed[u(j)]) path.push_back(j);
+  const auto relative = [&](const Pose& pose, std::vector<Quat>& out) {
+    for (int j : path) {
+      const int parent = skeleton.joint(j).parent;
+      out[u(j)] = parent == *hips ? pose.rotations[u(j)]
+                                  : (out[u(parent)] * pose.rotations[u(j)]).normalized();
+    }
+  };
+  std::vector<Quat> state(joints, Quat::Identity());  // limited orientations (chain joints only)
+  std::vector<Vec3> velocity(joints, Vec3::Zero());
+  std::vector<Quat> wanted(joints, Quat::Identity()), limited(joints, Quat::Identity());
+  int first = 0;
+  if (from) {
+    std::vector<Quat> before(joints, Quat::Identity());
+    relative(from->before_last, before);
+    relative(from->last, wanted);
+    for (int j : chain) {
+      state[u(j)] = wanted[u(j)];
+      velocity[u(j)] = motion::angular_velocity(before[u(j)], wanted[u(j)], 1.0);
+    }
+  } else {
+    relative(clip.frames.front(), wanted);
+    for (int j : chain) state[u(j)] = wanted[u(j)];
+    first = 1;
+  }
+  for (int f = first; f < clip.frame_count(); ++f) {
+    Pose& pose = clip.frames[u(f)];
+    relative(pose, wanted);
+    limited = wanted;  // the parents of the chain's first joints stay as they are
+    for (int j : chain) {
+      const std::size_t k = u(j);
+      Vec3 step = motion::angular_velocity(state[k], wanted[k], 1.0);
+      const double remaining = step.norm();
+      const double cap = std::min(speed_limit, std::sqrt(2.0 * change_limit * remaining));
+      if (remaining > cap) step *= cap / remaining;
+      Vec3 change = step - velocity[k];
+      if (change.norm() > change_limit) change *= change_limit / change.norm();
+      velocity[k] += change;
+      state[k] = (motion::quat_exp(0.5 * velocity[k]) * state[k]).normalized();
+      limited[k] = state[k];
+      const int parent = skeleton.joint(j).parent;
+      pose.rotations[k] = (limited[u(parent)].conjugate() * state[k]).normalized();
+    }
+  }
+}
+
 motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& plan,
                                const SynthesisOptions& options,
                                const SynthesisContinuation* from) {
@@ -419,13 +565,7 @@ motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& pl
       // Root alignment: the node's first heading frame onto the previous output frame's (the
       // continued clip's last for the first node of a continuation).
       const Pose& last = first > 0 ? out.frames.back() : from->last;
-      motion::forward_kinematics(db.skeleton, last, world);
-      const Transform target = motion::heading_frame(world, db.bones, db.up);
-      motion::forward_kinematics(db.skeleton, poses.front(), world);
-      const Transform own = motion::heading_frame(world, db.bones, db.up);
-      Transform align;
-      align.rotation = (target.rotation * own.rotation.inverse()).normalized();
-      align.position = target.position - align.rotation * own.position;
+      const Transform align = heading_alignment(db, poses.front(), last, world);
       for (Pose& pose : poses) apply_root_transform(db.skeleton, align, pose);
 
       // Inertialization from the previous motion into this node's.
@@ -443,9 +583,40 @@ motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& pl
   // A plan whose slots end before its duration: hold the last pose.
   while (out.frame_count() < total) out.frames.push_back(out.frames.back());
 
+  const bool rest_ends = (options.start_at_rest && !from) || options.end_at_rest;
+  const Pose idle = rest_ends ? idle_pose(db) : Pose{};
+  if (options.start_at_rest && !from) start_at_rest(db, idle, options, out);
   calm_in_pauses(plan, options, out);
+  if (options.end_at_rest) end_at_rest(db, idle, options, out);
   if (options.foot_locking) lock_feet(db, options, out);
+  limit_arm_turning(db, options, from, out);
   return out;
+}
+
+motion::Pose idle_pose(const MotionDatabase& db) {
+  if (db.frames.empty()) fail("synthesis: the motion database has no frames");
+  constexpr double kStillPercentile = 10.0;
+  const double still = db.strength.size() == db.frames.size()
+                           ? percentile({db.strength.begin(), db.strength.end()}, kStillPercentile)
+                           : std::numeric_limits<double>::infinity();
+  const int hips = db.bones.require(motion::Bone::hips);
+  const int left = db.bones.require(motion::Bone::left_hand);
+  const int right = db.bones.require(motion::Bone::right_hand);
+  const Vec3 up = db.up.normalized();
+  std::vector<Transform> world;
+  std::size_t best = 0;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < db.frames.size(); ++i) {
+    if (db.strength.size() == db.frames.size() && db.strength[i] > still) continue;
+    motion::forward_kinematics(db.skeleton, db.frames[i], world);
+    const double height = (world[u(left)].position + world[u(right)].position -
+                           2.0 * world[u(hips)].position).dot(up);
+    if (height < lowest) {
+      lowest = height;
+      best = i;
+    }
+  }
+  return db.frames[best];
 }
 
 }  // namespace orate::body

@@ -238,6 +238,9 @@ TEST_F(Continuation, ContinuedClipsRunOnAcrossTheBoundary) {
     for (const std::uint64_t seed : {0u, 1u, 2u}) {
       SynthesisOptions synthesis;
       synthesis.frame_rate = fps;
+      // As the live server's pieces: the first does not settle at its end; the clip made without
+      // the continuation does not start from rest either, so its boundary jumps.
+      synthesis.start_at_rest = synthesis.end_at_rest = false;
       // Phrase A, then phrase B continuing it.
       RetrievalOptions options;
       options.seed = seed;
@@ -308,6 +311,7 @@ TEST_F(Continuation, PosesRunOnAlsoThroughAPauseAcrossTheBoundary) {
     for (const std::uint64_t seed : {0u, 1u, 2u, 3u}) {
       SynthesisOptions synthesis;
       synthesis.foot_locking = false;
+      synthesis.start_at_rest = synthesis.end_at_rest = false;  // as above
       RetrievalOptions options;
       options.seed = seed;
       RetrievalInput input_a = speech(3.7), input_b = speech(3.9);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "body_test_support.hpp"
+#include "orate/body/evaluate.hpp"
 #include "orate/body/retrieval.hpp"
 #include "orate/body/synthesis.hpp"
 #include "orate/core/error.hpp"
@@ -270,6 +271,8 @@ TEST_F(Synthesis, RootAndRotationsAreContinuousAtJoins) {
     const RetrievalPlan p = plan(30.0, seed);
     SynthesisOptions options;
     options.foot_locking = locking;
+    // The joins alone: the start's blend from the idle pose moves the root too (its own test).
+    options.start_at_rest = false;
     const motion::Clip clip = synthesize_motion(*db_, p, options);
     const int window = static_cast<int>(std::lround(options.blend_seconds * clip.frame_rate));
     for (const int j : join_frames(p, clip.frame_rate)) {
@@ -439,6 +442,96 @@ TEST_F(Synthesis, LegIkKeepsKneesForwardAndLockTransitionsSmooth) {
   }
 }
 
+TEST_F(Synthesis, ArmTurningIsLimited) {
+  const RetrievalPlan p = plan(20.0, 1);
+  SynthesisOptions off;
+  off.max_arm_turn_degrees = 0.0;
+  off.max_arm_turn_change_degrees = 0.0;
+  const motion::Clip free = synthesize_motion(*db_, p, off);
+  const motion::BoneMap& bones = db_->bones;
+  const AngularMotion free_turning = angular_motion(free, bones);
+  // The tiny takes turn slowly: under the default limits the output is the motion itself.
+  const motion::Clip within = synthesize_motion(*db_, p);
+  double largest = 0.0;
+  for (int f = 0; f < free.frame_count(); ++f)
+    for (std::size_t j = 0; j < free.frames[0].rotations.size(); ++j)
+      largest = std::max(largest, motion::angle_between_degrees(free.frames[u(f)].rotations[j],
+                                                                within.frames[u(f)].rotations[j]));
+  ASSERT_LT(free_turning.max_speed, SynthesisOptions{}.max_arm_turn_degrees);
+  EXPECT_LT(largest, 1e-6);
+  // Limits under the motion's own speed bind exactly, at any frame rate (in 30 fps frames).
+  for (const double fps : {30.0, 60.0}) {
+    SynthesisOptions tight;
+    tight.frame_rate = fps;
+    tight.max_arm_turn_degrees = 0.5 * free_turning.max_speed;
+    tight.max_arm_turn_change_degrees = 0.5 * free_turning.max_acceleration;
+    const motion::Clip limited = synthesize_motion(*db_, p, tight);
+    const AngularMotion turning = angular_motion(limited, bones);
+    EXPECT_LE(turning.max_speed, tight.max_arm_turn_degrees * (1.0 + 1e-6)) << fps;
+    EXPECT_LE(turning.max_acceleration, tight.max_arm_turn_change_degrees * (1.0 + 1e-6)) << fps;
+    // Only the arms are touched: the spine and legs are the motion's.
+    const motion::Clip reference = synthesize_motion(*db_, p, [&] {
+      SynthesisOptions o = off;
+      o.frame_rate = fps;
+      return o;
+    }());
+    const int spine = bones.require(motion::Bone::spine);
+    const int knee = bones.require(motion::Bone::left_lower_leg);
+    for (int f = 0; f < limited.frame_count(); ++f)
+      for (int j : {spine, knee})
+        EXPECT_LT(motion::angle_between_degrees(limited.frames[u(f)].rotations[u(j)],
+                                                reference.frames[u(f)].rotations[u(j)]),
+                  1e-9);
+  }
+}
+
+TEST_F(Synthesis, StartsAndEndsAtRest) {
+  const RetrievalPlan p = plan(8.0, 2);
+  const motion::Pose idle = idle_pose(*db_);
+  SynthesisOptions options;
+  options.foot_locking = false;  // leg IK would move the legs off the idle pose
+  options.max_arm_turn_degrees = options.max_arm_turn_change_degrees = 0.0;
+  const motion::Clip clip = synthesize_motion(*db_, p, options);
+  const int n = clip.frame_count();
+  const int hold = static_cast<int>(std::lround(options.rest_hold_seconds * clip.frame_rate));
+  // Every joint but the root (placed on the first frame's heading) in its idle rotation, held at
+  // the start and at the end.
+  double start = 0.0, end = 0.0;
+  for (std::size_t j = 1; j < idle.rotations.size(); ++j) {
+    for (int f = 0; f < hold; ++f) {
+      start = std::max(start, motion::angle_between_degrees(clip.frames[u(f)].rotations[j], idle.rotations[j]));
+      end = std::max(end, motion::angle_between_degrees(clip.frames[u(n - 1 - f)].rotations[j], idle.rotations[j]));
+    }
+  }
+  EXPECT_LT(start, 1e-6);
+  EXPECT_LT(end, 1e-6);
+  const RestAtEnds rest = rest_at_ends(clip, db_->bones);
+  EXPECT_TRUE(rest.starts_at_rest) << rest.start_still_seconds << " s, height " << rest.start_hand_height;
+  EXPECT_TRUE(rest.ends_at_rest) << rest.end_still_seconds << " s, height " << rest.end_hand_height;
+  // Off, the clip starts where the plan's first node is.
+  SynthesisOptions off = options;
+  off.start_at_rest = off.end_at_rest = false;
+  const motion::Clip free = synthesize_motion(*db_, p, off);
+  double moved = 0.0;
+  for (std::size_t j = 1; j < idle.rotations.size(); ++j)
+    moved = std::max(moved, motion::angle_between_degrees(free.frames[0].rotations[j],
+                                                          clip.frames[0].rotations[j]));
+  EXPECT_GT(moved, 1.0);
+  // The idle pose is among the database's stillest frames, the hands low.
+  const std::vector<int> joints = {db_->bones.require(motion::Bone::left_hand)};
+  double lowest = 1e9, highest = -1e9;
+  std::vector<motion::Transform> world;
+  for (const motion::Pose& pose : db_->frames) {
+    world = motion::forward_kinematics(db_->skeleton, pose);
+    const double h = world[u(joints[0])].position.y() - world[0].position.y();
+    lowest = std::min(lowest, h);
+    highest = std::max(highest, h);
+  }
+  world = motion::forward_kinematics(db_->skeleton, idle);
+  const double idle_height = world[u(joints[0])].position.y() - world[0].position.y();
+  EXPECT_LT(idle_height, lowest + 0.25 * (highest - lowest));
+}
+
 TEST_F(Synthesis, BadInputsAreClearErrors) {
   RetrievalPlan empty;
   empty.duration_seconds = 3.0;
@@ -470,6 +563,18 @@ TEST_F(Synthesis, BadInputsAreClearErrors) {
   bad.pause_ramp_seconds = -1.0;
   EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
               HasSubstr("pause_ramp_seconds"));
+  bad = {};
+  bad.max_arm_turn_degrees = 200.0;
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
+              HasSubstr("max_arm_turn_degrees"));
+  bad = {};
+  bad.rest_blend_seconds = 3.0;
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
+              HasSubstr("rest_blend_seconds"));
+  bad = {};
+  bad.max_arm_turn_change_degrees = -1.0;
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
+              HasSubstr("max_arm_turn_change_degrees"));
 
   RetrievalPlan wrong = p;
   wrong.nodes.front().node = static_cast<int>(db_->nodes.size());

@@ -105,9 +105,9 @@ struct BodyEvalOptions {
   // these, the wiggles of a still pose with noise score as strokes (docs/body-eval.md).
   double min_stroke_range_fraction = 0.05;
 
-  // Start and end at rest: still for this long, seconds, (0, 5], default 0.2, with the higher
+  // Start and end at rest: still for this long, seconds, (0, 5], default 0.1, with the higher
   // wrist below this share of the way from the hips to the neck, [0, 2], default 0.5.
-  double rest_seconds = 0.2;
+  double rest_seconds = 0.1;
   double rest_height = 0.5;
 };
 

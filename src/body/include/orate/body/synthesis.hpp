@@ -35,6 +35,15 @@
 //   pause_calm_seconds, eased in over pause_ramp_seconds after the pause starts: a slower,
 //   lagging copy, so the gestures settle while the speaker is silent, as a speaker's do. Where the pause ends the motion resumes by the same inertialization as a join,
 //   over pause_ramp_seconds (docs/motion-db.md).
+// - Start and end at rest (start_at_rest, end_at_rest): the idle pose (idle_pose), turned and
+//   placed onto the first frame's heading frame, held, then inertialized into the motion; at the
+//   end a smootherstep blend of every joint into the idle pose on each frame's heading frame,
+//   then held.
+// - Arm turning limits (last): the shoulders, upper arms, forearms and hands follow their
+//   orientations relative to the hips through a limiter of angular speed and of its change per
+//   frame (max_arm_turn_degrees, max_arm_turn_change_degrees), so no joint snaps however fast
+//   the source, the warp or a join asks it to turn; a continuation starts from its previous
+//   clip's last two frames.
 #pragma once
 
 #include "orate/body/motion_database.hpp"
@@ -74,7 +83,33 @@ struct SynthesisOptions {
   // Calm: ease-in after a pause starts, and the blend back into the motion after it ends,
   // seconds; [0, 2]. Default 0.3.
   double pause_ramp_seconds = 0.3;
+  // Arm turning limits (last): each arm joint's orientation relative to the hips (shoulder, upper
+  // arm, forearm, hand) follows the motion's but turns at most max_arm_turn_degrees in one frame,
+  // and its angular velocity changes by at most max_arm_turn_change_degrees from one frame to the
+  // next, both per frame at 30 fps whatever the output rate; [0, 180] each, 0: no limit. Where
+  // the motion asks for more (a wrist flipping over in a brisk gesture, a fast warp, a cut), the
+  // joint catches up within a few frames instead of snapping. Defaults 24 and 18: under issue
+  // 18's bars (30 and 25), with room for the retargeted avatar's own rest-pose differences.
+  double max_arm_turn_degrees = 24.0;
+  double max_arm_turn_change_degrees = 18.0;
+  // Start and end at rest (issue 18, item 4): the clip begins in the database's idle pose
+  // (idle_pose) held for rest_hold_seconds, then goes into the plan's motion by inertialization
+  // over rest_blend_seconds (so the first gesture prepares from rest); and ends by easing into
+  // the idle pose over rest_blend_seconds, held for the last rest_hold_seconds. Not at the start
+  // of a continuation (it goes on from its previous clip). Defaults on; the live server, whose
+  // pieces run on into each other, turns end_at_rest off.
+  bool start_at_rest = true;
+  bool end_at_rest = true;
+  // [0, 2] s each. Defaults 0.1 and 0.3: short, so a first word's gesture still shows, and
+  // within the 0.5 s the command line leaves after the last word (AnalyzeRequest::tail_seconds).
+  double rest_hold_seconds = 0.1;
+  double rest_blend_seconds = 0.3;
 };
+
+// The database's idle pose: among its stillest frames (motion strength at most its 10th
+// percentile), the one whose wrists hang lowest relative to the hips: hands at rest, whatever
+// the rig (the built-in library's rest pose; arms hanging in mocap; never a T-pose).
+motion::Pose idle_pose(const MotionDatabase& db);
 
 // Where a continued clip goes on from (streaming phrase by phrase): the previous clip's last two
 // output frames, on db.skeleton, at the output frame rate of the clip being synthesized.
