@@ -416,8 +416,9 @@ void start_at_rest(const MotionDatabase& db, const Pose& idle, const SynthesisOp
     apply_inertialization(d, k, window, clip.frames[u(hold + k)]);
 }
 
-// End at rest: every joint eased into the idle pose (on each frame's own heading frame, so the
-// body stays where it stands), then held.
+// End at rest: every joint eased into the idle pose (on the heading frame where the return
+// starts, so the body stays where it stands and then holds still even if the motion was
+// turning), then held.
 void end_at_rest(const MotionDatabase& db, const Pose& idle, const SynthesisOptions& options,
                  motion::Clip& clip) {
   const int n = clip.frame_count();
@@ -425,10 +426,10 @@ void end_at_rest(const MotionDatabase& db, const Pose& idle, const SynthesisOpti
   const int blend = static_cast<int>(std::lround(options.rest_blend_seconds * clip.frame_rate));
   const int first = std::max(0, n - hold - blend);
   std::vector<Transform> world;
+  const Pose rest = on_heading_of(db, idle, clip.frames[u(first)], world);
   for (int f = first; f < n; ++f) {
     Pose& pose = clip.frames[u(f)];
     const double w = ramp(f - first + 1, std::max(1, blend));
-    const Pose rest = on_heading_of(db, idle, pose, world);
     for (std::size_t j = 0; j < pose.rotations.size(); ++j) {
       pose.rotations[j] = motion::slerp_shortest(pose.rotations[j], rest.rotations[j], w);
       pose.translations[j] += w * (rest.translations[j] - pose.translations[j]);

@@ -234,6 +234,44 @@ void time_text(Analysis& analysis, double max_phrase_seconds) {
   }
 }
 
+// Silence after the last word up to tail_seconds past it: the audio padded, its phonemes ending
+// in a pause that reaches the new end.
+void add_tail(speech::SpeechTrack& speech, double tail_seconds) {
+  if (speech.words.empty()) return;
+  auto& audio = speech.audio;
+  const auto wanted = static_cast<std::size_t>(
+      std::ceil((speech.words.back().end + tail_seconds) * audio.sample_rate));
+  if (wanted <= audio.samples.size()) return;
+  audio.samples.resize(wanted, 0.0f);
+  const double end = audio.duration();
+  if (!speech.phonemes.empty() && speech.phonemes.back().value.symbol == "SIL")
+    speech.phonemes.back().end = end;
+  else
+    speech.phonemes.push_back(
+        {{"SIL", -1, -1}, speech.phonemes.empty() ? 0.0 : speech.phonemes.back().end, end});
+}
+
+// Silence before the first word of synthesised speech up to lead_seconds (the speech, its
+// phonemes and words, and the markup's pauses all move later by the added time).
+void lead_in(Analysis& analysis, double lead_seconds) {
+  auto& speech = analysis.speech;
+  if (speech.words.empty() || speech.words.front().start >= lead_seconds) return;
+  auto& audio = speech.audio;
+  const auto added = static_cast<std::size_t>(
+      std::ceil((lead_seconds - speech.words.front().start) * audio.sample_rate));
+  if (added == 0) return;
+  const double shift = static_cast<double>(added) / audio.sample_rate;
+  audio.samples.insert(audio.samples.begin(), added, 0.0f);
+  for (auto& phoneme : speech.phonemes) phoneme.start += shift, phoneme.end += shift;
+  for (auto& word : speech.words) word.start += shift, word.end += shift;
+  if (!speech.phonemes.empty() && speech.phonemes.front().value.symbol == "SIL")
+    speech.phonemes.front().start = 0.0;
+  else
+    speech.phonemes.insert(speech.phonemes.begin(), {{"SIL", -1, -1}, 0.0, shift});
+  for (auto& pause : analysis.pauses)
+    if (pause.timed) pause.start += shift, pause.end += shift;
+}
+
 }  // namespace
 
 Analysis analyze(const AnalyzeRequest& request) {
@@ -257,6 +295,10 @@ Analysis analyze(const AnalyzeRequest& request) {
                           ? speech::synthesize(markup.text, tts)
                           : synthesize_with_pauses(markup, tts, analysis.pauses);
     analysis.source = SpeechSource::synthesized;
+    check_option("analyze", "lead_seconds", request.lead_seconds, 0.0, 5.0);
+    check_option("analyze", "tail_seconds", request.tail_seconds, 0.0, 5.0);
+    lead_in(analysis, request.lead_seconds);
+    add_tail(analysis.speech, request.tail_seconds);
   } else if (has_text) {
     auto options = request.align;
     options.language = language;

@@ -88,15 +88,40 @@ std::vector<body::SemanticCue> semantic_cues(const Analysis& analysis,
 BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabase& db,
                              const BodyOptions& options) {
   BodyPerformance out;
+  const double duration = analysis.speech.audio.duration();
+  if (duration <= 0.0) fail("body: the speech is empty");
+  // Silence before the first word (a lead-in, or the speaker's own): the body rests there, and
+  // retrieval starts at the first word, its first gesture prepared in the silence before it
+  // (RetrievalOptions::max_lead_seconds). A continuation goes on at once.
+  const bool continues = options.continuation || options.retrieval.start_node;
+  const int skipped = continues || analysis.speech.words.empty()
+                          ? 0
+                          : static_cast<int>(std::floor(analysis.speech.words.front().start * db.frame_rate));
+  const double offset = skipped / db.frame_rate;
   body::RetrievalInput input;
-  input.duration_seconds = analysis.speech.audio.duration();
-  if (input.duration_seconds <= 0.0) fail("body: the speech is empty");
+  input.duration_seconds = duration - offset;
   input.cues = semantic_cues(analysis, &out.cue_tags);
-  input.onset_envelope = speech_envelope(analysis.features, db.frame_rate, input.duration_seconds);
-  for (double t : analysis.features.onsets)
-    if (t >= 0.0 && t <= input.duration_seconds) input.onsets.push_back(t);
   out.cues = input.cues;
+  for (auto& cue : input.cues) cue.stroke_time = std::max(0.0, cue.stroke_time - offset);
+  input.onset_envelope = speech_envelope(analysis.features, db.frame_rate, duration);
+  input.onset_envelope.erase(input.onset_envelope.begin(),
+                             input.onset_envelope.begin() +
+                                 std::min<std::ptrdiff_t>(skipped, static_cast<std::ptrdiff_t>(input.onset_envelope.size())));
+  for (double t : analysis.features.onsets)
+    if (t >= offset && t <= duration) input.onsets.push_back(t - offset);
   out.plan = body::retrieve_motion(db, input, options.retrieval);
+  // Back on the speech's clock: the first slot starts in the silence (its node's first frame held
+  // before it).
+  out.plan.duration_seconds = duration;
+  for (auto& node : out.plan.nodes) {
+    node.start_seconds += offset;
+    node.end_seconds += offset;
+    if (node.stroke_seconds) *node.stroke_seconds += offset;
+  }
+  for (auto& pause : out.plan.pauses) {
+    pause.start_seconds += offset;
+    pause.end_seconds += offset;
+  }
   body::SynthesisOptions synthesis = options.synthesis;
   if (synthesis.frame_rate == 0.0) synthesis.frame_rate = analysis.features.fps;
   out.clip = body::synthesize_motion(db, out.plan, synthesis,
@@ -105,6 +130,7 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
   if (options.synthesis.frame_rate == 0.0 && analysis.features.frame_count > 0)
     out.clip.frames.resize(u(analysis.features.frame_count), out.clip.frames.back());
   out.database_fps = db.frame_rate;
+  out.bones = db.bones;
   for (const auto& planned : out.plan.nodes) {
     const auto& node = db.nodes.at(u(planned.node));
     out.sources.push_back({db.takes.at(u(node.take)).source, node.first_frame,
@@ -112,6 +138,11 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
                            body::planned_time(db, planned, node.stroke_frame)});
   }
   return out;
+}
+
+motion::BoneMap body_bones(const BodyPerformance& body) {
+  return body.bones.mapped_count() > 0 ? body.bones
+                                       : motion::map_bones(body.clip.skeleton, "the body motion");
 }
 
 nlohmann::ordered_json plan_json(const BodyPerformance& body, const Analysis& analysis) {

@@ -256,6 +256,8 @@ LiveSession::Chunk LiveSession::make_chunk(const Job& job) const {
   const double fps = options_.fps;
   pipeline::AnimateRequest request;
   request.analyze.features.fps = fps;
+  // Pieces follow each other at once: no silence before or after their words.
+  request.analyze.lead_seconds = request.analyze.tail_seconds = 0.0;
   pipeline::Analysis analysis;
   face::FaceTrack lips;
   if (job.kind == Job::Kind::piece) {
@@ -283,6 +285,9 @@ LiveSession::Chunk LiveSession::make_chunk(const Job& job) const {
   }
   const std::uint64_t variation = options_.seed * 1000003u + job.chunk;
   pipeline::BodyOptions body_options;
+  // Pieces run on into each other: the body starts at rest in the session's first chunk only
+  // (the others continue) and never settles to rest at a piece's end.
+  body_options.synthesis.end_at_rest = false;
   body_options.retrieval.seed = variation;
   if (job.before && job.before->node >= 0) body_options.retrieval.start_node = job.before->node;
   if (job.before && job.before2)

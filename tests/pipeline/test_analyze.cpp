@@ -192,6 +192,38 @@ TEST(Animate, TextGivesALipSyncedFaceAtTheAnimationRate) {
   EXPECT_EQ(json["face"]["frames"].size(), static_cast<std::size_t>(face.frame_count));
 }
 
+TEST(Animate, SynthesisedSpeechHasALeadInAndATail) {
+  AnimateRequest request;
+  request.analyze.text = "Hello there, my friends.";
+  const Performance performance = animate(request);
+  const auto& speech = performance.analysis.speech;
+  speech::check_track(speech);
+  ASSERT_FALSE(speech.words.empty());
+  const AnalyzeRequest defaults;
+  EXPECT_NEAR(speech.words.front().start, defaults.lead_seconds, 1e-3);
+  EXPECT_NEAR(speech.audio.duration(), speech.words.back().end + defaults.tail_seconds, 1e-3);
+  EXPECT_EQ(performance.face.frame_count, performance.analysis.features.frame_count);
+  EXPECT_NEAR(performance.analysis.features.frame_count / 30.0, speech.audio.duration(), 0.05);
+  // The words' times moved with the speech: the phrases lie after the lead.
+  for (const auto& phrase : performance.analysis.phrases)
+    EXPECT_GE(phrase.start, defaults.lead_seconds - 1e-3);
+  // Off: the speech as espeak-ng makes it (it starts speaking at once).
+  AnimateRequest plain = request;
+  plain.analyze.lead_seconds = plain.analyze.tail_seconds = 0.0;
+  const Performance as_is = animate(plain);
+  EXPECT_LT(as_is.analysis.speech.words.front().start, 0.2);
+  EXPECT_LT(as_is.analysis.speech.audio.duration(), speech.audio.duration() - 0.3);
+  // Given audio keeps its own timing.
+  AnimateRequest aligned;
+  aligned.analyze.text = request.analyze.text;
+  aligned.analyze.audio = as_is.analysis.speech.audio;
+  const Performance given = animate(aligned);
+  EXPECT_LT(given.analysis.speech.words.front().start, 0.2);
+  EXPECT_NEAR(given.analysis.speech.audio.duration(), as_is.analysis.speech.audio.duration(), 1e-3);
+  plain.analyze.tail_seconds = 6.0;
+  EXPECT_THROW(animate(plain), Error);
+}
+
 TEST(Animate, AudioWithoutWordsStillMovesTheMouth) {
   AnalyzeRequest tts;
   tts.text = "你好，我们开始吧。";

@@ -98,14 +98,22 @@ TEST_F(BodyStage, AnimateAddsBodyMotionThatPerformsTheText) {
   // One body frame per face frame, at the face's rate.
   EXPECT_EQ(body.clip.frame_rate, a.face.fps);
   EXPECT_EQ(body.clip.frame_count(), a.face.frame_count);
-  // The plan covers the speech without gaps (its first node may have begun before it).
+  // The plan covers the speech from its first word without gaps (its first node may have begun
+  // before the word, in the lead-in's silence, where the body rests).
   ASSERT_FALSE(body.plan.nodes.empty());
-  EXPECT_LE(body.plan.nodes.front().start_seconds, 0.0);
-  EXPECT_GE(body.plan.nodes.front().start_seconds, -body::RetrievalOptions{}.max_lead_seconds);
+  const double first_word = a.analysis.speech.words.front().start;
+  EXPECT_GT(first_word, 0.4);
+  EXPECT_LE(body.plan.nodes.front().start_seconds, first_word);
+  EXPECT_GE(body.plan.nodes.front().start_seconds,
+            first_word - body::RetrievalOptions{}.max_lead_seconds - 1.0 / db_->frame_rate);
   EXPECT_NEAR(body.plan.nodes.back().end_seconds, a.analysis.speech.audio.duration(), 1e-9);
   for (std::size_t i = 1; i < body.plan.nodes.size(); ++i)
     EXPECT_EQ(body.plan.nodes[i].start_seconds, body.plan.nodes[i - 1].end_seconds);
   ASSERT_EQ(body.sources.size(), body.plan.nodes.size());
+  // It starts and ends at rest, the speech's lead-in and tail giving it the time.
+  const body::RestAtEnds rest = body::rest_at_ends(body.clip, db_->bones);
+  EXPECT_TRUE(rest.starts_at_rest) << rest.start_still_seconds << " s, " << rest.start_hand_height;
+  EXPECT_TRUE(rest.ends_at_rest) << rest.end_still_seconds << " s, " << rest.end_hand_height;
 
   // "Thank" gets the database's thanks gesture, its stroke near the keyword's.
   const auto thanks = std::find_if(a.analysis.semantic.begin(), a.analysis.semantic.end(),

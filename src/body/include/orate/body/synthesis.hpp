@@ -37,8 +37,8 @@
 //   over pause_ramp_seconds (docs/motion-db.md).
 // - Start and end at rest (start_at_rest, end_at_rest): the idle pose (idle_pose), turned and
 //   placed onto the first frame's heading frame, held, then inertialized into the motion; at the
-//   end a smootherstep blend of every joint into the idle pose on each frame's heading frame,
-//   then held.
+//   end a smootherstep blend of every joint into the idle pose on the heading frame where the
+//   return starts, then held.
 // - Arm turning limits (last): the shoulders, upper arms, forearms and hands follow their
 //   orientations relative to the hips through a limiter of angular speed and of its change per
 //   frame (max_arm_turn_degrees, max_arm_turn_change_degrees), so no joint snaps however fast

@@ -42,6 +42,14 @@ struct AnalyzeRequest {
   audio::FeatureOptions features;     // fps etc.
   text::TextOptions text_options;     // phrase length in words
   double max_phrase_seconds = 5.0;    // longer spoken phrases are cut at words; (0.5, 60]
+  // Synthesised speech: silence before its first word where it starts sooner, and after its last
+  // word where it ends sooner, so the body starts at rest and prepares its first gesture from
+  // there, and returns to rest after the last word (issue 18, item 4; body::SynthesisOptions'
+  // rest hold and blend fit in the tail); [0, 5] s each. Defaults 0.5: every command that
+  // speaks text (tts, analyze, animate, render, say) gives the same timing. Given audio keeps
+  // its own. The live server's pieces, which run on into each other, use 0.
+  double lead_seconds = 0.5;
+  double tail_seconds = 0.5;
 };
 
 // Text spans with the time the speech gives them: the union of the speech words they overlap

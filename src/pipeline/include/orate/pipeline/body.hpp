@@ -56,7 +56,12 @@ struct BodyPerformance {
   // On the database skeleton; at the face's frame rate (synthesis.frame_rate 0) it has the
   // face's frame count (the last pose held for the frame at the very end).
   motion::Clip clip;
+  motion::BoneMap bones;  // the clip's humanoid bones: the database's map (a user's bone map too)
 };
+
+// `body.bones`, or when it maps nothing (a performance put together by hand) the clip's bones
+// by the rig tables (throws orate::Error when they cannot map it).
+motion::BoneMap body_bones(const BodyPerformance& body);
 
 // Rhythm envelope of speech for retrieval, one value per frame at `frame_rate` over
 // round(duration * frame_rate) frames: the RMS loudness (normalised by its 95th percentile,
