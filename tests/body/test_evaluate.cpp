@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <algorithm>
 #include <vector>
@@ -505,25 +506,43 @@ TEST(BodyEvalErrors, NameWhatIsWrong) {
               HasSubstr("semantic tag 0 has a non-finite stroke time"));
 }
 
-// The human reference: the ZEGGS take's own motion against its own speech.
-TEST(ZeggsReference, HumanMotionAgainstItsSpeech) {
+// The ZEGGS take with its speech (onsets and RMS envelope at the clip's rate), when the shared
+// data is there.
+struct ZeggsTake {
+  Clip clip;
+  motion::BoneMap bones;
+  BodyEvalOptions options;
+  audio::Features features;
+  SpeechRhythm speech;
+};
+std::optional<ZeggsTake> load_zeggs() {
   const auto bvh = orate::test::data_file("mocap/zeggs/067_Speech_2_x_1_0.bvh");
   const auto wav = orate::test::data_file("mocap/zeggs/067_Speech_2_x_1_0.wav");
-  if (bvh.empty() || wav.empty()) GTEST_SKIP() << "shared data not available";
-  const Clip clip = motion::read_bvh(bvh);
-  const motion::BoneMap bones = motion::map_bones(clip.skeleton, bvh.string());
-  BodyEvalOptions options;
-  options.up = motion::detect_up_axis(clip, bones);
-
+  if (bvh.empty() || wav.empty()) return std::nullopt;
+  ZeggsTake take;
+  take.clip = motion::read_bvh(bvh);
+  take.bones = motion::map_bones(take.clip.skeleton, bvh.string());
+  take.options.up = motion::detect_up_axis(take.clip, take.bones);
   const audio::AudioBuffer speech_audio = audio::load_audio(wav);
   audio::FeatureOptions feature_options;
-  feature_options.fps = clip.frame_rate;
-  const audio::Features features = audio::extract_features(speech_audio, feature_options);
-  SpeechRhythm speech;
-  speech.onsets = features.onsets;
-  speech.envelope = features.rms;
-  speech.envelope_rate = features.fps;
-  speech.duration = speech_audio.duration();
+  feature_options.fps = take.clip.frame_rate;
+  take.features = audio::extract_features(speech_audio, feature_options);
+  take.speech.onsets = take.features.onsets;
+  take.speech.envelope = take.features.rms;
+  take.speech.envelope_rate = take.features.fps;
+  take.speech.duration = speech_audio.duration();
+  return take;
+}
+
+// The human reference: the ZEGGS take's own motion against its own speech.
+TEST(ZeggsReference, HumanMotionAgainstItsSpeech) {
+  std::optional<ZeggsTake> zeggs = load_zeggs();
+  if (!zeggs) GTEST_SKIP() << "shared data not available";
+  const Clip& clip = zeggs->clip;
+  const motion::BoneMap& bones = zeggs->bones;
+  const BodyEvalOptions& options = zeggs->options;
+  const audio::Features& features = zeggs->features;
+  SpeechRhythm speech = zeggs->speech;
   const RhythmScores rms = rhythm_alignment(clip, bones, speech, options);
   speech.envelope = features.onset_strength;
   const RhythmScores flux = rhythm_alignment(clip, bones, speech, options);
@@ -560,22 +579,12 @@ TEST(ZeggsReference, HumanMotionAgainstItsSpeech) {
 // The rhythm measure on the issue 18 references: the same motion reversed in time, and a still
 // pose (the take's first frame) with capture-like noise, which must score no rhythm.
 TEST(ZeggsReference, ReversedAndStillWithNoise) {
-  const auto bvh = orate::test::data_file("mocap/zeggs/067_Speech_2_x_1_0.bvh");
-  const auto wav = orate::test::data_file("mocap/zeggs/067_Speech_2_x_1_0.wav");
-  if (bvh.empty() || wav.empty()) GTEST_SKIP() << "shared data not available";
-  const Clip clip = motion::read_bvh(bvh);
-  const motion::BoneMap bones = motion::map_bones(clip.skeleton, bvh.string());
-  BodyEvalOptions options;
-  options.up = motion::detect_up_axis(clip, bones);
-  const audio::AudioBuffer speech_audio = audio::load_audio(wav);
-  audio::FeatureOptions feature_options;
-  feature_options.fps = clip.frame_rate;
-  const audio::Features features = audio::extract_features(speech_audio, feature_options);
-  SpeechRhythm speech;
-  speech.onsets = features.onsets;
-  speech.envelope = features.rms;
-  speech.envelope_rate = features.fps;
-  speech.duration = speech_audio.duration();
+  const std::optional<ZeggsTake> zeggs = load_zeggs();
+  if (!zeggs) GTEST_SKIP() << "shared data not available";
+  const Clip& clip = zeggs->clip;
+  const motion::BoneMap& bones = zeggs->bones;
+  const BodyEvalOptions& options = zeggs->options;
+  const SpeechRhythm& speech = zeggs->speech;
 
   Clip reversed = clip;
   std::reverse(reversed.frames.begin(), reversed.frames.end());
