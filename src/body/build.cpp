@@ -107,11 +107,26 @@ MotionDatabase build_motion_database(const fs::path& directory, const BuildOptio
     skeleton_file = static_cast<std::size_t>(it - files.begin());
   }
 
+  // The user's bone map where it fits the take's skeleton, the rig tables elsewhere.
+  bool bone_map_used = false;
+  const auto bones_of = [&](const motion::Skeleton& skeleton, const fs::path& path) {
+    if (options.bone_map.empty()) return motion::map_bones(skeleton, path.string());
+    if (!motion::bone_map_fits(skeleton, options.bone_map)) {
+      try {
+        return motion::map_bones(skeleton, path.string());
+      } catch (const Error&) {
+        // Neither fits: say what the user's map lacks rather than what the tables do.
+        return motion::map_bones(skeleton, options.bone_map, path.string(), options.bone_map_source);
+      }
+    }
+    bone_map_used = true;
+    return motion::map_bones(skeleton, options.bone_map, path.string(), options.bone_map_source);
+  };
   MotionDatabase db;
   db.frame_rate = options.frame_rate;
   const Clip reference = motion::read_bvh(files[skeleton_file].path);
   db.skeleton = reference.skeleton;
-  db.bones = motion::map_bones(db.skeleton, files[skeleton_file].path.string());
+  db.bones = bones_of(db.skeleton, files[skeleton_file].path);
   const motion::HumanoidReference target = motion::prepare_humanoid(reference, db.bones);
   db.up = target.up;
   db.leg_length = target.leg_length;
@@ -144,7 +159,7 @@ MotionDatabase build_motion_database(const fs::path& directory, const BuildOptio
     if (same_skeleton(source.skeleton, db.skeleton)) {
       clip = std::move(source);
     } else {
-      const motion::BoneMap source_bones = motion::map_bones(source.skeleton, file.path.string());
+      const motion::BoneMap source_bones = bones_of(source.skeleton, file.path);
       const motion::Retargeter retargeter(motion::prepare_humanoid(source, source_bones), target);
       clip = retargeter.retarget(source);
     }
@@ -253,6 +268,9 @@ MotionDatabase build_motion_database(const fs::path& directory, const BuildOptio
     fail("{}: no nodes: every take is shorter than the minimum node length ({} s)",
          directory.string(), options.segmentation.min_node_seconds);
 
+  if (!options.bone_map.empty() && !bone_map_used)
+    fail("{}: {} fits none of the takes (no take's skeleton has every joint it names)",
+         directory.string(), options.bone_map_source);
   db.edge_offsets.assign(db.nodes.size() + 1, 0);
   db.report.min_node_seconds = options.segmentation.min_node_seconds;
   db.report.max_node_seconds = options.segmentation.max_node_seconds;

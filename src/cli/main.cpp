@@ -537,7 +537,7 @@ int main(int argc, char** argv) {
   // orate motion-db build DIR -o DB | orate motion-db info DB (docs/motion-db.md)
   auto* motion_db = app.add_subcommand("motion-db", "build or inspect a motion database");
   motion_db->require_subcommand(1);
-  std::string db_input, db_output, db_annotations, db_skeleton;
+  std::string db_input, db_output, db_annotations, db_skeleton, bone_map_file;
   body::BuildOptions db_build;
   double db_sigma = 0.0;
   auto* db_build_cmd = motion_db->add_subcommand(
@@ -548,6 +548,9 @@ int main(int argc, char** argv) {
                            "annotation manifest (JSON keyed by file name); wins over sidecars");
   db_build_cmd->add_option("--skeleton", db_skeleton,
                            "file whose skeleton the database uses; default: the first file");
+  db_build_cmd->add_option("--bone-map", bone_map_file,
+                           "JSON {\"hips\": \"pelvis\", \"leftUpperArm\": \"upperarm_l\", ...}: "
+                           "the joints of a rig the built-in tables do not know");
   db_build_cmd->add_option("--fps", db_build.frame_rate, "database frame rate (0, 240]")
       ->capture_default_str();
   db_build_cmd->add_option("--min-node", db_build.segmentation.min_node_seconds,
@@ -621,6 +624,9 @@ int main(int argc, char** argv) {
   eval_body->add_option("--other", eval_other,
                         "the same input animated with another seed (.bvh): adds diversity");
   eval_body->add_option("-o,--output", eval_report, "also write the figures as JSON");
+  eval_body->add_option("--bone-map", bone_map_file,
+                        "JSON {\"hips\": \"pelvis\", ...}: the motion's joints, for a rig the "
+                        "built-in tables do not know");
   cli::add_face_commands(app, *eval);
 
   try {
@@ -664,6 +670,10 @@ int main(int argc, char** argv) {
       { AtomicOutput probe(db_output); }  // fails fast on a bad output folder
       if (!db_annotations.empty()) db_build.annotations = db_annotations;
       if (!db_skeleton.empty()) db_build.skeleton_source = db_skeleton;
+      if (!bone_map_file.empty()) {
+        db_build.bone_map = motion::read_bone_map(bone_map_file);
+        db_build.bone_map_source = bone_map_file;
+      }
       if (db_sigma != 0.0) db_build.graph.sigma = db_sigma;
       db_build.progress = [](const std::string& line) { log::info("motion-db build: {}", line); };
       const body::MotionDatabase db = body::build_motion_database(db_input, db_build);
@@ -720,6 +730,11 @@ int main(int argc, char** argv) {
       if (!eval_report.empty()) check_outputs({eval_report}, {".json"}, "eval body");
       pipeline::BodyEvalInput input;
       input.motion = motion::read_bvh(eval_motion);
+      input.motion_source = eval_motion;
+      if (!bone_map_file.empty()) {
+        input.bone_map = motion::read_bone_map(bone_map_file);
+        input.bone_map_source = bone_map_file;
+      }
       const auto speech = audio::load_audio(o.audio);
       audio::FeatureOptions features;
       features.fps = o.fps;

@@ -1,7 +1,11 @@
 #include "orate/motion/bone_map.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 #include <cctype>
 #include <deque>
+#include <fstream>
 #include <string>
 #include <unordered_map>
 
@@ -77,7 +81,8 @@ constexpr std::array<Bone, 9> kSalient = {head,           left_hand,      right_
                                           left_lower_arm, right_lower_arm, left_lower_leg,
                                           right_lower_leg, left_foot,      right_foot};
 
-constexpr std::array<Rig, 5> kRigs = {Rig::zeggs, Rig::mixamo, Rig::bandai, Rig::cmu, Rig::vrm};
+constexpr std::array<Rig, 9> kRigs = {Rig::zeggs,  Rig::mixamo,  Rig::bandai,  Rig::cmu,   Rig::vrm,
+                                      Rig::character_creator, Rig::unreal, Rig::humanik, Rig::rokoko};
 
 Bone bone_at(int i) { return static_cast<Bone>(i); }
 int index(Bone bone) { return static_cast<int>(bone); }
@@ -144,6 +149,10 @@ class NameTables {
     build_bandai();
     build_cmu();
     build_vrm();
+    build_character_creator();
+    build_unreal();
+    build_humanik();
+    build_rokoko();
     for (std::size_t r = 0; r < tables_.size(); ++r) {
       for (int b = 0; b < kBoneCount; ++b) {
         for (std::string_view name : tables_[r][static_cast<std::size_t>(b)])
@@ -178,7 +187,9 @@ class NameTables {
     }
   }
 
-  // Mixamo, Ready Player Me and ZEGGS share the limb names; they differ in the spine chain.
+  // Mixamo, Ready Player Me, ZEGGS and MotionBuilder's HumanIK share the limb names; they differ
+  // in the spine chain. HumanIK characters' joints often carry the character's name with an
+  // underscore ("Character1_Hips"; with a colon the namespace goes anyway).
   void build_mixamo_like(Rig rig) {
     add(rig, hips, {"Hips"});
     add(rig, spine, {"Spine"});
@@ -255,6 +266,124 @@ class NameTables {
     }
   }
 
+  void build_humanik() {
+    const Rig rig = Rig::humanik;
+    const auto both = [&](Bone bone, const std::string& name) {
+      add(rig, bone, {"Character1_" + name, name});
+    };
+    both(hips, "Hips");
+    both(spine, "Spine");
+    both(chest, "Spine1");
+    both(upper_chest, "Spine2");
+    both(neck, "Neck");
+    both(head, "Head");
+    for (Side side : {Side::left, Side::right}) {
+      const std::string s = side == Side::left ? "Left" : "Right";
+      const Limbs limb = limbs(side);
+      both(limb.shoulder, s + "Shoulder");
+      both(limb.upper_arm, s + "Arm");
+      both(limb.lower_arm, s + "ForeArm");
+      both(limb.hand, s + "Hand");
+      both(limb.upper_leg, s + "UpLeg");
+      both(limb.lower_leg, s + "Leg");
+      both(limb.foot, s + "Foot");
+      both(limb.toes, s + "ToeBase");
+      add_fingers(rig, limb, "Character1_" + s + "Hand", {"Thumb", "Index", "Middle", "Ring", "Pinky"});
+      add_fingers(rig, limb, s + "Hand", {"Thumb", "Index", "Middle", "Ring", "Pinky"});
+    }
+  }
+
+  // Character Creator, iClone and ActorCore (Reallusion): CC_Base_Hip, CC_Base_Waist,
+  // CC_Base_Spine01, CC_Base_L_Upperarm, ... (the hip's child CC_Base_Pelvis, which carries the
+  // thighs, and the twist joints stay unmapped).
+  void build_character_creator() {
+    const Rig rig = Rig::character_creator;
+    add(rig, hips, {"CC_Base_Hip"});
+    add(rig, spine, {"CC_Base_Waist"});
+    add(rig, chest, {"CC_Base_Spine01"});
+    add(rig, upper_chest, {"CC_Base_Spine02"});
+    add(rig, neck, {"CC_Base_NeckTwist01"});
+    add(rig, head, {"CC_Base_Head"});
+    for (Side side : {Side::left, Side::right}) {
+      const std::string s = side == Side::left ? "CC_Base_L_" : "CC_Base_R_";
+      const Limbs limb = limbs(side);
+      add(rig, limb.shoulder, {s + "Clavicle"});
+      add(rig, limb.upper_arm, {s + "Upperarm"});
+      add(rig, limb.lower_arm, {s + "Forearm"});
+      add(rig, limb.hand, {s + "Hand"});
+      add(rig, limb.upper_leg, {s + "Thigh"});
+      add(rig, limb.lower_leg, {s + "Calf"});
+      add(rig, limb.foot, {s + "Foot"});
+      add(rig, limb.toes, {s + "ToeBase"});
+      add_fingers(rig, limb, s, {"Thumb", "Index", "Mid", "Ring", "Pinky"});
+    }
+  }
+
+  // The Unreal Engine mannequin (UE4, and UE5's Manny and Quinn with five spine joints):
+  // pelvis, spine_01, upperarm_l, lowerarm_l, thigh_l, calf_l, ball_l, index_01_l, ...
+  void build_unreal() {
+    const Rig rig = Rig::unreal;
+    add(rig, hips, {"pelvis"});
+    add(rig, spine, {"spine_01"});
+    add(rig, chest, {"spine_02"});
+    add(rig, upper_chest, {"spine_05", "spine_03"});
+    add(rig, neck, {"neck_01"});
+    add(rig, head, {"head"});
+    for (Side side : {Side::left, Side::right}) {
+      const std::string s = side == Side::left ? "_l" : "_r";
+      const Limbs limb = limbs(side);
+      add(rig, limb.shoulder, {"clavicle" + s});
+      add(rig, limb.upper_arm, {"upperarm" + s});
+      add(rig, limb.lower_arm, {"lowerarm" + s});
+      add(rig, limb.hand, {"hand" + s});
+      add(rig, limb.upper_leg, {"thigh" + s});
+      add(rig, limb.lower_leg, {"calf" + s});
+      add(rig, limb.foot, {"foot" + s});
+      add(rig, limb.toes, {"ball" + s});
+      const std::array<std::array<Bone, 3>, 5> fingers = {limb.thumb, limb.index, limb.middle,
+                                                          limb.ring, limb.little};
+      const std::array<const char*, 5> names = {"thumb", "index", "middle", "ring", "pinky"};
+      for (std::size_t f = 0; f < fingers.size(); ++f)
+        for (std::size_t k = 0; k < 3; ++k)
+          add(rig, fingers[f][k], {std::string(names[f]) + "_0" + std::to_string(k + 1) + s});
+    }
+  }
+
+  // Rokoko Studio's skeleton: Hips, Spine1..Spine4, LeftThigh, LeftShin, LeftToe, and fingers
+  // numbered from the thumb (LeftFinger1Metacarpal, LeftFinger2Proximal, LeftFinger2Medial, ...).
+  void build_rokoko() {
+    const Rig rig = Rig::rokoko;
+    add(rig, hips, {"Hips"});
+    add(rig, spine, {"Spine1", "Spine"});
+    add(rig, chest, {"Spine2"});
+    add(rig, upper_chest, {"Spine4", "Spine3"});
+    add(rig, neck, {"Neck"});
+    add(rig, head, {"Head"});
+    for (Side side : {Side::left, Side::right}) {
+      const std::string s = side == Side::left ? "Left" : "Right";
+      const Limbs limb = limbs(side);
+      add(rig, limb.shoulder, {s + "Shoulder"});
+      add(rig, limb.upper_arm, {s + "Arm"});
+      add(rig, limb.lower_arm, {s + "ForeArm"});
+      add(rig, limb.hand, {s + "Hand"});
+      add(rig, limb.upper_leg, {s + "Thigh", s + "UpLeg"});
+      add(rig, limb.lower_leg, {s + "Shin", s + "Leg"});
+      add(rig, limb.foot, {s + "Foot"});
+      add(rig, limb.toes, {s + "Toe", s + "ToeBase"});
+      add(rig, limb.thumb[0], {s + "Finger1Metacarpal"});
+      add(rig, limb.thumb[1], {s + "Finger1Proximal"});
+      add(rig, limb.thumb[2], {s + "Finger1Distal"});
+      const std::array<std::array<Bone, 3>, 4> fingers = {limb.index, limb.middle, limb.ring,
+                                                          limb.little};
+      for (std::size_t f = 0; f < fingers.size(); ++f) {
+        const std::string finger = s + "Finger" + std::to_string(f + 2);
+        add(rig, fingers[f][0], {finger + "Proximal"});
+        add(rig, fingers[f][1], {finger + "Medial"});
+        add(rig, fingers[f][2], {finger + "Distal"});
+      }
+    }
+  }
+
   // VRM: the humanoid bone names themselves, then VRoid Studio's node names.
   void build_vrm() {
     const Rig rig = Rig::vrm;
@@ -284,8 +413,8 @@ class NameTables {
   }
 
   std::deque<std::string> storage_;  // stable addresses for the views below
-  std::array<std::array<std::vector<std::string_view>, kBoneCount>, 5> tables_;
-  std::array<std::array<std::vector<std::string>, kBoneCount>, 5> normalized_;
+  std::array<std::array<std::vector<std::string_view>, kBoneCount>, kRigs.size()> tables_;
+  std::array<std::array<std::vector<std::string>, kBoneCount>, kRigs.size()> normalized_;
 };
 
 const NameTables& tables() {
@@ -374,6 +503,10 @@ std::string_view rig_name(Rig rig) {
     case Rig::bandai: return "bandai";
     case Rig::cmu: return "cmu";
     case Rig::vrm: return "vrm";
+    case Rig::character_creator: return "character-creator";
+    case Rig::unreal: return "unreal";
+    case Rig::humanik: return "humanik";
+    case Rig::rokoko: return "rokoko";
   }
   return "unknown";
 }
@@ -439,6 +572,86 @@ std::vector<Bone> missing_required_bones(const BoneMap& map) {
   return missing;
 }
 
+namespace {
+
+std::optional<int> joint_named(const Skeleton& skeleton, const std::string& name) {
+  for (int j = 0; j < skeleton.size(); ++j)
+    if (skeleton.joint(j).name == name) return j;
+  const std::string wanted = normalize(name);
+  for (int j = 0; j < skeleton.size(); ++j)
+    if (normalize(skeleton.joint(j).name) == wanted) return j;
+  return std::nullopt;
+}
+
+std::string missing_list(const BoneMap& map) {
+  std::string missing;
+  for (Bone bone : missing_required_bones(map)) {
+    if (!missing.empty()) missing += ", ";
+    missing += bone_name(bone);
+  }
+  return missing;
+}
+
+}  // namespace
+
+std::vector<BoneAssignment> read_bone_map(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) fail("{}: cannot read the bone map (no such file, or not readable)", file.string());
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    fail("{}: not a JSON bone map (expected an object like {{\"hips\": \"pelvis\"}})", file.string());
+  }
+  if (!json.is_object())
+    fail("{}: a bone map is a JSON object from humanoid bone names to joint names", file.string());
+  std::vector<BoneAssignment> out;
+  for (const auto& [key, value] : json.items()) {
+    const auto bone = parse_bone_name(key);
+    if (!bone)
+      fail("{}: '{}' is not a humanoid bone name (VRM names: hips, spine, chest, upperChest, neck, "
+           "head, leftShoulder, leftUpperArm, leftLowerArm, leftHand, leftUpperLeg, ...)",
+           file.string(), key);
+    if (!value.is_string() || value.get<std::string>().empty())
+      fail("{}: \"{}\" must name a joint (a non-empty string)", file.string(), key);
+    for (const auto& earlier : out)
+      if (earlier.bone == *bone)
+        fail("{}: bone '{}' is mapped twice", file.string(), bone_name(*bone));
+    out.push_back({*bone, value.get<std::string>()});
+  }
+  if (out.empty()) fail("{}: the bone map is empty", file.string());
+  return out;
+}
+
+bool bone_map_fits(const Skeleton& skeleton, std::span<const BoneAssignment> assignments) {
+  return std::all_of(assignments.begin(), assignments.end(), [&](const BoneAssignment& a) {
+    return joint_named(skeleton, a.joint).has_value();
+  });
+}
+
+BoneMap map_bones(const Skeleton& skeleton, std::span<const BoneAssignment> assignments,
+                  std::string_view source, std::string_view map_source) {
+  BoneMap map;
+  for (Rig rig : all_rigs()) {
+    BoneMap candidate = map_bones(skeleton, rig);
+    if (candidate.mapped_count() > map.mapped_count()) map = candidate;
+  }
+  for (const BoneAssignment& a : assignments) {
+    const auto joint = joint_named(skeleton, a.joint);
+    if (!joint)
+      fail("{}: {} maps '{}' to joint '{}', which the skeleton does not have", source, map_source,
+           bone_name(a.bone), a.joint);
+    // A joint plays one bone: the map's choice takes it from the table's.
+    if (auto previous = map.bone_of(*joint)) map.set(*previous, -1);
+    map.set(a.bone, *joint);
+  }
+  if (!assignments.empty()) map.rig.reset();
+  if (!missing_required_bones(map).empty())
+    fail("{}: with {}, the humanoid bones {} are still unmapped", source, map_source,
+         missing_list(map));
+  return map;
+}
+
 BoneMap map_bones(const Skeleton& skeleton, std::string_view source) {
   std::optional<BoneMap> best;
   for (Rig rig : all_rigs()) {
@@ -453,13 +666,9 @@ BoneMap map_bones(const Skeleton& skeleton, std::string_view source) {
     BoneMap candidate = map_bones(skeleton, rig);
     if (candidate.mapped_count() > closest.mapped_count()) closest = candidate;
   }
-  std::string missing;
-  for (Bone bone : missing_required_bones(closest)) {
-    if (!missing.empty()) missing += ", ";
-    missing += bone_name(bone);
-  }
-  fail("{}: not a humanoid skeleton the bone map knows (closest rig table: {}; missing {})",
-       source, closest.rig ? rig_name(*closest.rig) : "none", missing);
+  fail("{}: not a humanoid skeleton the bone map knows (closest rig table: {}; missing {}; name "
+       "them with --bone-map)",
+       source, closest.rig ? rig_name(*closest.rig) : "none", missing_list(closest));
 }
 
 }  // namespace orate::motion

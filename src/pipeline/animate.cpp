@@ -64,14 +64,18 @@ FacePerformance animate_face(const Analysis& analysis, const face::FaceTrack& li
   auto eyes = face::animate_eyes(cues, lips, eye_options);
   out.blinks = std::move(eyes.blinks);
   layers.eyes = std::move(eyes.track);
-  if (body) layers.head = head_rotations(body->clip, lips);
+  if (body) layers.head = head_rotations(body->clip, body_bones(*body), lips);
   out.face = face::fuse_face(lips, analysis.speech, layers, options.fusion);
   return out;
 }
 
 std::vector<float> head_rotations(const motion::Clip& clip, const face::FaceTrack& grid) {
+  return head_rotations(clip, motion::map_bones(clip.skeleton, "body clip"), grid);
+}
+
+std::vector<float> head_rotations(const motion::Clip& clip, const motion::BoneMap& bones,
+                                  const face::FaceTrack& grid) {
   using namespace motion;
-  const BoneMap bones = map_bones(clip.skeleton, "body clip");
   const int head = bones.require(Bone::head);
   const int chest = bones.find(Bone::upper_chest).value_or(
       bones.find(Bone::chest).value_or(bones.require(Bone::spine)));

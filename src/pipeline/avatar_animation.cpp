@@ -125,13 +125,13 @@ void add_eyes(const face::FaceTrack& track, const avatar::Avatar& avatar,
   }
 }
 
-void add_body(const motion::Clip& body, const avatar::Avatar& avatar, avatar::AvatarAnimation& out) {
+void add_body(const motion::Clip& body, const motion::BoneMap& bones, const avatar::Avatar& avatar,
+              avatar::AvatarAnimation& out) {
   const avatar::AvatarSkeleton rig = avatar::avatar_skeleton(avatar);
   motion::RetargetOptions options;
   options.target_reference = rig.rest;
   const motion::Clip on_avatar =
-      motion::retarget(body, motion::map_bones(body.skeleton, "the body motion"), rig.skeleton,
-                       rig.bones, options);
+      motion::retarget(body, bones, rig.skeleton, rig.bones, options);
   if (on_avatar.frames.empty()) return;
   const int hips = rig.bones.require(motion::Bone::hips);
   for (int j = 0; j < rig.skeleton.size(); ++j) {
@@ -160,7 +160,7 @@ avatar::AvatarAnimation avatar_animation(const Performance& performance,
     add_face(performance.face, avatar, out);
     add_eyes(performance.face, avatar, out);
   }
-  if (performance.body) add_body(performance.body->clip, avatar, out);
+  if (performance.body) add_body(performance.body->clip, body_bones(*performance.body), avatar, out);
   if (out.weights.empty() && out.nodes.empty())
     fail("{}: nothing of the performance to put on this avatar (it has no morph targets or eye "
          "bones{})",

@@ -119,7 +119,11 @@ BodyPlanSummary read_body_plan(const nlohmann::json& performance, const std::str
 }
 
 BodyEvalReport evaluate_body(const BodyEvalInput& input) {
-  const motion::BoneMap bones = motion::map_bones(input.motion.skeleton);
+  const motion::BoneMap bones =
+      input.bone_map.empty()
+          ? motion::map_bones(input.motion.skeleton, input.motion_source)
+          : motion::map_bones(input.motion.skeleton, input.bone_map, input.motion_source,
+                              input.bone_map_source);
   BodyEvalReport report;
   report.frames = input.motion.frame_count();
   report.fps = input.motion.frame_rate;
@@ -134,7 +138,8 @@ BodyEvalReport evaluate_body(const BodyEvalInput& input) {
     std::map<std::string, int> counts;
     for (const auto& kind : input.plan->node_kinds) ++counts[kind];
     for (const auto& [kind, count] : counts)
-      report.kinds.push_back({kind, count, static_cast<double>(count) / input.plan->node_kinds.size()});
+      report.kinds.push_back(
+          {kind, count, static_cast<double>(count) / static_cast<double>(input.plan->node_kinds.size())});
     std::stable_sort(report.kinds.begin(), report.kinds.end(),
                      [](const KindShare& a, const KindShare& b) { return a.nodes > b.nodes; });
     report.roughness = body::transition_roughness(input.motion, bones, input.plan->joins, input.options);

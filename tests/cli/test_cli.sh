@@ -181,7 +181,8 @@ lines = open("body.bvh").read().splitlines()
 frames = int(next(l for l in lines if l.startswith("Frames:")).split()[1])
 assert frames == b["frame_count"] == len(p["face"]["frames"]), (frames, b["frame_count"])
 nodes = b["plan"]["nodes"]
-assert -0.5 <= nodes[0]["start"] <= 0 and abs(nodes[-1]["end"] - p["duration"]) < 1e-3, nodes  # the first may begin before the speech
+first_word = p["words"][0]["start"]  # after the 0.5 s lead-in; the first node may begin up to 0.5 s before it
+assert first_word - 0.54 <= nodes[0]["start"] <= first_word and abs(nodes[-1]["end"] - p["duration"]) < 1e-3, nodes
 assert all(a["end"] == b2["start"] for a, b2 in zip(nodes, nodes[1:]))
 performed = {n["semantic_kind"] for n in nodes if n.get("kind") == n.get("semantic_kind")}
 assert performed == {"greeting", "up"}, nodes
@@ -258,6 +259,40 @@ grep -q "^2 gestures, 6 takes in takes" out.log || bad "gestures realise summary
 expect_ok "motion-db from gestures" "$orate" -q motion-db build takes --connect -o takes.omdb
 expect_ok "motion-db info gestures" "$orate" motion-db info takes.omdb
 grep -q "kinds (2 of 24):" out.log || bad "gesture database kinds: $(grep kinds out.log)"
+# The same takes on a rig no table knows: refused without a bone map, built and evaluated with one.
+mkdir -p odd_rig
+for f in takes/*.bvh; do
+  sed -E 's/ROOT Hips[[:space:]]*$/ROOT Pelvis_X/; s/JOINT (Left|Right)(Arm|ForeArm|Hand|UpLeg|Leg|Foot)[[:space:]]*$/JOINT \1_\2_x/' \
+    "$f" >"odd_rig/$(basename "$f")"
+done
+cp takes/*.json odd_rig/
+expect_error "motion-db unknown rig" "not a humanoid skeleton the bone map knows" \
+  "$orate" motion-db build odd_rig -o odd.omdb
+python3 - <<'PY'
+import json
+m = {"hips": "Pelvis_X"}
+for side, s in (("left", "Left"), ("right", "Right")):
+    for bone, joint in (("UpperArm", "Arm"), ("LowerArm", "ForeArm"), ("Hand", "Hand"),
+                        ("UpperLeg", "UpLeg"), ("LowerLeg", "Leg"), ("Foot", "Foot")):
+        m[side + bone] = f"{s}_{joint}_x"
+json.dump(m, open("odd_map.json", "w"))
+json.dump({"hips": "Pelvis_X", "leftElbow": "Left_ForeArm_x"}, open("bad_bone.json", "w"))
+json.dump({"hips": "Pelvis_Y"}, open("bad_joint.json", "w"))
+PY
+expect_ok "motion-db bone map" "$orate" -q motion-db build odd_rig --bone-map odd_map.json --connect -o odd.omdb
+expect_ok "animate odd rig" "$orate" animate --motion-db odd.omdb --text "Stop, please. Stop right there and wait." -o odd.bvh -o odd.wav
+grep -q "JOINT Left_Hand_x" odd.bvh || bad "animate odd rig: the output is not on the database's rig"
+expect_ok "eval body bone map" "$orate" eval body odd.bvh --audio odd.wav --bone-map odd_map.json
+grep -q "turning, hand" out.log || bad "eval body bone map: no turning figures"
+expect_error "eval body odd rig unmapped" "odd.bvh: not a humanoid skeleton" "$orate" eval body odd.bvh --audio odd.wav
+expect_error "bone map unknown bone" "bad_bone.json: 'leftElbow' is not a humanoid bone name" \
+  "$orate" motion-db build odd_rig --bone-map bad_bone.json -o odd2.omdb
+expect_error "bone map does not fit" "bad_joint.json maps 'hips' to joint 'Pelvis_Y', which the skeleton does not have" \
+  "$orate" motion-db build odd_rig --bone-map bad_joint.json -o odd2.omdb
+expect_error "bone map missing" "absent_map.json: cannot read the bone map" \
+  "$orate" eval body odd.bvh --audio odd.wav --bone-map absent_map.json
+[[ ! -e odd2.omdb ]] || bad "bone map errors left a database behind"
+rm -rf odd_rig odd.omdb odd.bvh odd.wav odd_map.json bad_bone.json bad_joint.json
 sed 's/"chest near far"/"chest near yonder"/' lib.json >bad_lib.json
 expect_error "gestures bad depth" "bad_lib.json: gesture 'stop_palm': phase 1: right: unknown depth 'yonder'" \
   "$orate" gestures realise bad_lib.json -o bad_takes

@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <array>
+#include <string>
+#include <vector>
+
 #include "motion_test_support.hpp"
 #include "orate/core/error.hpp"
 #include "orate/motion/bone_map.hpp"
@@ -82,6 +86,90 @@ TEST(BoneMap, DetectsZeggsBandaiCmuAndVrm) {
   const BoneMap vrm_names = map_bones(by_vrm_names);
   EXPECT_EQ(vrm_names.rig, Rig::vrm);
   EXPECT_EQ(vrm_names.mapped_count(), kBoneCount);
+}
+
+// A humanoid with the given names for hips, the spine chain (its last joint carries the
+// shoulders and the neck), neck, head and, per side, shoulder, upper arm, forearm, hand, thigh,
+// shin, foot, toes, and one index finger joint; `side` turns "{}" into the side's token.
+Skeleton humanoid_named(const std::string& root, const std::string& hips,
+                        const std::vector<std::string>& spine, const std::string& neck,
+                        const std::string& head, const std::array<std::string, 9>& limb,
+                        const std::array<std::string, 2>& sides) {
+  std::vector<std::pair<std::string, std::string>> joints;
+  if (!root.empty()) joints.push_back({root, ""});
+  joints.push_back({hips, root});
+  std::string parent = hips;
+  for (const auto& name : spine) {
+    joints.push_back({name, parent});
+    parent = name;
+  }
+  const std::string top = parent;
+  joints.push_back({neck, top});
+  joints.push_back({head, neck});
+  const auto with = [](std::string pattern, const std::string& side) {
+    pattern.replace(pattern.find("{}"), 2, side);
+    return pattern;
+  };
+  for (const auto& side : sides) {
+    std::string above = top;
+    for (std::size_t k = 0; k < 4; ++k) {
+      joints.push_back({with(limb[k], side), above});
+      above = with(limb[k], side);
+    }
+    joints.push_back({with(limb[8], side), above});  // index finger on the hand
+    above = hips;
+    for (std::size_t k = 4; k < 8; ++k) {
+      joints.push_back({with(limb[k], side), above});
+      above = with(limb[k], side);
+    }
+  }
+  return skeleton_named(joints);
+}
+
+TEST(BoneMap, DetectsCharacterCreatorUnrealHumanIkAndRokoko) {
+  struct Case {
+    Skeleton skeleton;
+    Rig rig;
+    std::string upper_arm, chest, toes, index;
+  };
+  const std::vector<Case> cases = {
+      {humanoid_named("CC_Base_BoneRoot", "CC_Base_Hip", {"CC_Base_Waist", "CC_Base_Spine01", "CC_Base_Spine02"},
+                      "CC_Base_NeckTwist01", "CC_Base_Head",
+                      {"CC_Base_{}_Clavicle", "CC_Base_{}_Upperarm", "CC_Base_{}_Forearm", "CC_Base_{}_Hand",
+                       "CC_Base_{}_Thigh", "CC_Base_{}_Calf", "CC_Base_{}_Foot", "CC_Base_{}_ToeBase",
+                       "CC_Base_{}_Index1"},
+                      {"L", "R"}),
+       Rig::character_creator, "CC_Base_L_Upperarm", "CC_Base_Spine01", "CC_Base_L_ToeBase", "CC_Base_L_Index1"},
+      {humanoid_named("root", "pelvis", {"spine_01", "spine_02", "spine_03", "spine_04", "spine_05"}, "neck_01",
+                      "head",
+                      {"clavicle_{}", "upperarm_{}", "lowerarm_{}", "hand_{}", "thigh_{}", "calf_{}", "foot_{}",
+                       "ball_{}", "index_01_{}"},
+                      {"l", "r"}),
+       Rig::unreal, "upperarm_l", "spine_02", "ball_l", "index_01_l"},
+      {humanoid_named("", "Character1_Hips", {"Character1_Spine", "Character1_Spine1", "Character1_Spine2"},
+                      "Character1_Neck", "Character1_Head",
+                      {"Character1_{}Shoulder", "Character1_{}Arm", "Character1_{}ForeArm", "Character1_{}Hand",
+                       "Character1_{}UpLeg", "Character1_{}Leg", "Character1_{}Foot", "Character1_{}ToeBase",
+                       "Character1_{}HandIndex1"},
+                      {"Left", "Right"}),
+       Rig::humanik, "Character1_LeftArm", "Character1_Spine1", "Character1_LeftToeBase",
+       "Character1_LeftHandIndex1"},
+      {humanoid_named("", "Hips", {"Spine1", "Spine2", "Spine3", "Spine4"}, "Neck", "Head",
+                      {"{}Shoulder", "{}Arm", "{}ForeArm", "{}Hand", "{}Thigh", "{}Shin", "{}Foot", "{}Toe",
+                       "{}Finger2Proximal"},
+                      {"Left", "Right"}),
+       Rig::rokoko, "LeftArm", "Spine2", "LeftToe", "LeftFinger2Proximal"},
+  };
+  for (const Case& c : cases) {
+    const BoneMap map = map_bones(c.skeleton);
+    ASSERT_TRUE(map.rig.has_value());
+    EXPECT_EQ(rig_name(*map.rig), rig_name(c.rig));
+    EXPECT_EQ(c.skeleton.joint(map.require(Bone::left_upper_arm)).name, c.upper_arm);
+    EXPECT_EQ(c.skeleton.joint(map.require(Bone::chest)).name, c.chest);
+    EXPECT_EQ(c.skeleton.joint(map.require(Bone::left_toes)).name, c.toes);
+    EXPECT_EQ(c.skeleton.joint(map.require(Bone::left_index_proximal)).name, c.index);
+    EXPECT_TRUE(missing_required_bones(map).empty()) << rig_name(c.rig);
+  }
 }
 
 TEST(BoneMap, NotAHumanoidListsWhatIsMissing) {

@@ -70,6 +70,11 @@ struct BuildOptions {
   std::optional<std::string> skeleton_source;
   // A manifest of annotations keyed by file name (see annotation.hpp); entries win over sidecars.
   std::optional<std::filesystem::path> annotations;
+  // A user bone map (motion::read_bone_map, `--bone-map`): used for every take whose skeleton
+  // has all the joints it names (the others are mapped by the rig tables); it must fit one take
+  // at least. Empty: the rig tables alone. `bone_map_source` names it in errors.
+  std::vector<motion::BoneAssignment> bone_map;
+  std::string bone_map_source = "the bone map";
   // Database frame rate; every take is resampled to it; (0, 240]. Default 30.
   double frame_rate = 30.0;
   SegmentationOptions segmentation;

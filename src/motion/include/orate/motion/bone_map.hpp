@@ -17,9 +17,17 @@
 //           Hand_L UpperLeg_L LowerLeg_L Foot_L Toes_L
 //   cmu     CMU mocap (BVH conversions and ASF names): LowerBack Spine Spine1 ... / lfemur ltibia
 //   vrm     VRM humanoid bone names themselves, and VRoid's J_Bip_C_Hips, J_Bip_L_UpperArm, ...
+//   character-creator  Character Creator / iClone / ActorCore: CC_Base_Hip CC_Base_Waist
+//           CC_Base_Spine01 CC_Base_L_Clavicle CC_Base_L_Upperarm CC_Base_L_Thigh CC_Base_L_Calf
+//   unreal  the Unreal mannequin: pelvis spine_01 clavicle_l upperarm_l lowerarm_l hand_l thigh_l
+//           calf_l foot_l ball_l index_01_l
+//   humanik MotionBuilder HumanIK: Mixamo's names, also as Character1_Hips, Character1_LeftArm
+//   rokoko  Rokoko Studio: Hips Spine1..Spine4 LeftThigh LeftShin LeftToe LeftFinger2Proximal
 #pragma once
 
 #include <array>
+#include <filesystem>
+#include <string>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -103,7 +111,7 @@ std::span<const Bone> required_bones();
 // (knees), feet.
 std::span<const Bone> salient_bones();
 
-enum class Rig { mixamo, zeggs, bandai, cmu, vrm };
+enum class Rig { mixamo, zeggs, bandai, cmu, vrm, character_creator, unreal, humanik, rokoko };
 std::string_view rig_name(Rig rig);  // "mixamo", ...
 std::span<const Rig> all_rigs();
 // Joint names a rig uses for `bone`, most common first (empty when the rig lacks the bone).
@@ -133,9 +141,34 @@ class BoneMap {
 BoneMap map_bones(const Skeleton& skeleton, Rig rig);
 
 // Tries every rig table and keeps the one that maps the most bones (ties go to the rig listed
-// first by all_rigs(): zeggs, mixamo, bandai, cmu, vrm). Throws orate::Error listing the missing
+// first by all_rigs(): zeggs, mixamo, bandai, cmu, vrm, character-creator, unreal, humanik,
+// rokoko). Throws orate::Error listing the missing
 // required bones when no table maps all of them; `source` names the skeleton in that message.
 BoneMap map_bones(const Skeleton& skeleton, std::string_view source = "skeleton");
+
+// A user's bone map (`--bone-map map.json`): humanoid bones and the joints that play them, for
+// rigs no table knows or joints a table gets wrong.
+struct BoneAssignment {
+  Bone bone = Bone::hips;
+  std::string joint;  // the joint's name as the skeleton has it (matched exactly, else as the
+                      // tables match names: without case, punctuation or namespace)
+};
+
+// Reads a bone map file: a JSON object from VRM humanoid bone names (any case: "hips",
+// "leftUpperArm", ...) to joint names, e.g. {"hips": "pelvis", "leftUpperArm": "upperarm_l"}.
+// Throws orate::Error naming the file and the entry for a missing or malformed file, an unknown
+// bone name, a value that is not a non-empty string, or two entries for one bone.
+std::vector<BoneAssignment> read_bone_map(const std::filesystem::path& file);
+
+// Whether every joint `assignments` names is in `skeleton` (a map written for one rig fits the
+// takes on that rig only).
+bool bone_map_fits(const Skeleton& skeleton, std::span<const BoneAssignment> assignments);
+
+// The rig tables' mapping (the best one, complete or not), then `assignments` over it. Throws
+// orate::Error naming `source` when a joint named by the map is not in the skeleton (`map_source`
+// names the map) or when required bones are still unmapped.
+BoneMap map_bones(const Skeleton& skeleton, std::span<const BoneAssignment> assignments,
+                  std::string_view source, std::string_view map_source = "the bone map");
 
 // The required bones `map` lacks.
 std::vector<Bone> missing_required_bones(const BoneMap& map);

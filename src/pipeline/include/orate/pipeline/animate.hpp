@@ -107,6 +107,9 @@ face::FaceCues face_cues(const Analysis& analysis);
 // clip sampled at grid.frame_time(f). Throws orate::Error when the skeleton's bones cannot be
 // mapped (motion::map_bones).
 std::vector<float> head_rotations(const motion::Clip& clip, const face::FaceTrack& grid);
+// The same with the clip's bone map given (a database built with a user's bone map).
+std::vector<float> head_rotations(const motion::Clip& clip, const motion::BoneMap& bones,
+                                  const face::FaceTrack& grid);
 
 // The timeline JSON (to_json of the analysis) with a "face" object: fps, the 52 channel names in
 // ARKit order, one array of 52 weights per frame, the 9 rotation names and one array of 9

@@ -47,6 +47,10 @@ struct BodyEvalInput {
   std::optional<BodyPlanSummary> plan;  // roughness and semantic coverage need it
   std::optional<motion::Clip> other;    // another seed's motion: diversity
   body::BodyEvalOptions options;
+  // A user bone map for the motion's skeleton (motion::read_bone_map); empty: the rig tables.
+  std::vector<motion::BoneAssignment> bone_map;
+  std::string bone_map_source = "the bone map";
+  std::string motion_source = "the motion";  // names the motion in bone map errors
 };
 
 struct BodyEvalReport {
