@@ -440,7 +440,6 @@ SlotCost Search::slot_cost(int node, int start, int length) {
                                       [](const Cue& c, double t) { return c.time < t; });
   auto last = first;
   while (last != cues_.end() && last->time < end_time) ++last;
-  const bool has_cue = first != last;
   // The node strokes once: anchored on the cue of its kind that leaves the least cost, every cue
   // of its kind then costs its stroke's mismatch, or kMissedCueCost when further off than the
   // tolerance or after the speech's end (that stroke does not perform its word).
@@ -489,7 +488,12 @@ SlotCost Search::slot_cost(int node, int start, int length) {
     }
   }
   if (n.kind && !matched) cost.semantic += kUnrequestedGestureCost;
-  if (has_cue) return cost;
+  // A slot holding a cue of a kind the database has is judged by the gesture alone; one holding
+  // only fallback cues (kinds the database lacks, performed as beats) by its rhythm as well:
+  // otherwise any node placing a strength peak on the word, the stillest included, would cost
+  // nothing there, and a database without semantic gestures would stand still through speech
+  // whose words it has no gesture for.
+  if (std::any_of(first, last, [](const Cue& c) { return c.kind.has_value(); })) return cost;
 
   // Rhythm: the envelope's bins over this slot, shared by every node with this slot length.
   if (envelope_stamp_[u(length)] != start) {
