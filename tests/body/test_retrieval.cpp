@@ -195,8 +195,12 @@ TEST_F(Retrieval, MissingKindFallsBackToABeatGesture) {
   // without the words' gestures stood still through the speech, any node placing a peak on the
   // word costing nothing), while the gesture's slot is judged by the gesture alone.
   for (const PlannedNode& p : plan.nodes) {
-    if (p.cue == std::optional<std::size_t>(0)) EXPECT_GT(p.rhythm_cost, 0.0);
-    if (p.cue == std::optional<std::size_t>(1)) EXPECT_EQ(p.rhythm_cost, 0.0);
+    if (p.cue == std::optional<std::size_t>(0)) {
+      EXPECT_GT(p.rhythm_cost, 0.0);
+    }
+    if (p.cue == std::optional<std::size_t>(1)) {
+      EXPECT_EQ(p.rhythm_cost, 0.0);
+    }
   }
 }
 

@@ -532,6 +532,47 @@ TEST_F(Synthesis, StartsAndEndsAtRest) {
   EXPECT_LT(idle_height, lowest + 0.25 * (highest - lowest));
 }
 
+// A rig unlike the shared ones (issue 18, item 6): 22 joints with tangled joint frames,
+// centimetres, Z up, 60 fps, built, retrieved, synthesised and measured end to end.
+TEST(SynthesisOtherRig, ZUpCentimetresAt60Fps) {
+  const motion::test::BandaiLike rig = motion::test::make_bandai_like_skeleton();
+  const auto dir = orate::test::temp_dir("body_synthesis_z_up");
+  const Quat y_to_z(Eigen::AngleAxisd(std::numbers::pi / 2.0, Vec3::UnitX()));
+  for (unsigned k = 0; k < 3; ++k) {
+    motion::Clip take = motion::test::make_wavy_clip(rig.skeleton, rig.standing_pose, 6 * 60, 60.0, 15.0, 11 + k);
+    for (motion::Pose& pose : take.frames) {
+      pose.rotations[0] = (y_to_z * pose.rotations[0]).normalized();
+      pose.translations[0] = y_to_z * pose.translations[0];
+    }
+    motion::write_bvh(dir / ("take_" + std::to_string(k) + ".bvh"), take);
+  }
+  BuildOptions build;
+  build.frame_rate = 60.0;
+  const MotionDatabase db = build_motion_database(dir, build);
+  EXPECT_NEAR(db.up.z(), 1.0, 1e-6);
+  ASSERT_EQ(db.skeleton.size(), 22);
+  RetrievalInput input;
+  input.duration_seconds = 8.0;
+  input.onset_envelope = test::pulse_envelope(8.0, db.frame_rate, 2.5);
+  const RetrievalPlan plan = retrieve_motion(db, input);
+  const motion::Clip clip = synthesize_motion(db, plan);
+  ASSERT_EQ(clip.frame_count(), 480);
+  EXPECT_DOUBLE_EQ(clip.frame_rate, 60.0);
+  for (const motion::Pose& pose : clip.frames) motion::check_pose(clip.skeleton, pose, "z-up frame");
+  // The turning limits hold in 30 fps frames at 60 fps.
+  const AngularMotion turning = angular_motion(clip, db.bones);
+  const SynthesisOptions defaults;
+  EXPECT_LE(turning.max_speed, defaults.max_arm_turn_degrees * (1.0 + 1e-6));
+  EXPECT_LE(turning.max_acceleration, defaults.max_arm_turn_change_degrees * (1.0 + 1e-6));
+  // It starts and ends in the database's idle pose, held still (the rig's T-pose arms are not
+  // low, so only the stillness is asked for).
+  BodyEvalOptions measure;
+  measure.up = db.up;
+  const RestAtEnds rest = rest_at_ends(clip, db.bones, measure);
+  EXPECT_GE(rest.start_still_seconds, defaults.rest_hold_seconds - 1e-9);
+  EXPECT_GE(rest.end_still_seconds, defaults.rest_hold_seconds - 1e-9);
+}
+
 TEST_F(Synthesis, BadInputsAreClearErrors) {
   RetrievalPlan empty;
   empty.duration_seconds = 3.0;
