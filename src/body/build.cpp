@@ -7,6 +7,7 @@
 #include <map>
 
 #include "orate/body/annotation.hpp"
+#include "orate/core/numeric.hpp"
 #include "orate/core/strings.hpp"
 #include "orate/core/error.hpp"
 #include "orate/core/log.hpp"
@@ -276,6 +277,10 @@ MotionDatabase build_motion_database(const fs::path& directory, const BuildOptio
   db.report.max_node_seconds = options.segmentation.max_node_seconds;
   build_motion_graph(db, options.graph);
   db.validate(directory.string());
+  if (!lively(db))
+    log::warn("{}: the takes are nearly still (the 90th-percentile node moves under {:g} leg "
+              "lengths per second): a body animated from them will barely gesture",
+              directory.string(), kLivelyNodeStrength);
   return db;
 }
 
@@ -308,6 +313,11 @@ std::string describe_motion_database(const MotionDatabase& db, std::string_view 
                    db.nodes.size(), db.nodes.size() - static_cast<std::size_t>(beats), beats,
                    node_seconds / 60.0, db.nodes.empty() ? 0.0 : shortest, longest,
                    db.nodes.empty() ? 0.0 : node_seconds / static_cast<double>(db.nodes.size())));
+  std::vector<double> strengths;
+  for (const MotionNode& node : db.nodes) strengths.push_back(node.mean_strength);
+  line(fmt::format("motion strength per node: median {:.2f}, 90th percentile {:.2f} leg lengths/s{}",
+                   percentile(strengths, 50.0), percentile(strengths, 90.0),
+                   lively(db) ? "" : " (nearly still: too little motion to gesture with speech)"));
   std::string kind_list;
   for (const auto& [kind, count] : kinds) kind_list += fmt::format(" {} {}", text::to_string(kind), count);
   line(fmt::format("kinds ({} of {}):{}", kinds.size(), text::kSemanticKindCount,

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "orate/core/error.hpp"
+#include "orate/core/numeric.hpp"
 
 namespace orate::body {
 
@@ -90,6 +91,12 @@ motion::Clip node_clip(const MotionDatabase& db, int node) {
   const auto count = static_cast<std::ptrdiff_t>(db.nodes.at(static_cast<std::size_t>(node)).frame_count());
   clip.frames.assign(db.frames.begin() + first, db.frames.begin() + first + count);
   return clip;
+}
+
+bool lively(const MotionDatabase& db) {
+  std::vector<double> strengths;
+  for (const MotionNode& node : db.nodes) strengths.push_back(node.mean_strength);
+  return !strengths.empty() && percentile(strengths, 90.0) >= kLivelyNodeStrength;
 }
 
 }  // namespace orate::body

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "orate/core/error.hpp"
+#include "orate/core/log.hpp"
 #include "orate/core/numeric.hpp"
 
 namespace orate::pipeline {
@@ -90,6 +91,11 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
   BodyPerformance out;
   const double duration = analysis.speech.audio.duration();
   if (duration <= 0.0) fail("body: the speech is empty");
+  if (!body::lively(db))
+    log::warn("body: the motion database is nearly still (its 90th-percentile node moves under "
+              "{:g} leg lengths per second): the body will barely gesture; build it from takes "
+              "with speech gestures in them",
+              body::kLivelyNodeStrength);
   // Silence before the first word (a lead-in, or the speaker's own): the body rests there, and
   // retrieval starts at the first word, its first gesture prepared in the silence before it
   // (RetrievalOptions::max_lead_seconds). A continuation goes on at once.

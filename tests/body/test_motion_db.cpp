@@ -90,6 +90,24 @@ TEST_F(TinyDatabase, HasTakesNodesAndTheAnnotatedSegment) {
   EXPECT_GT(db.nodes.size(), 6u);
 }
 
+TEST_F(TinyDatabase, GesturingTakesAreLivelyStillOnesAreNot) {
+  EXPECT_TRUE(lively(*db_));
+  EXPECT_THAT(describe_motion_database(*db_, "tiny"), ::testing::HasSubstr("motion strength per node: median"));
+  // Takes that barely sway: nearly still, said by motion-db info.
+  const fs::path still = orate::test::temp_dir("body_still_db");
+  for (int k = 0; k < 2; ++k) {
+    motion::Clip clip = test::make_gesture_clip(4.0, 1.0, k);
+    const motion::Pose rest = clip.frames.front();
+    for (motion::Pose& pose : clip.frames) pose = rest;
+    for (std::size_t f = 0; f < clip.frames.size(); ++f)
+      clip.frames[f].translations[0].x() += 0.002 * std::sin(0.5 * static_cast<double>(f) / clip.frame_rate);
+    motion::write_bvh(still / ("still_" + std::to_string(k) + ".bvh"), clip);
+  }
+  const MotionDatabase calm = build_motion_database(still);
+  EXPECT_FALSE(lively(calm));
+  EXPECT_THAT(describe_motion_database(calm, "still"), ::testing::HasSubstr("nearly still"));
+}
+
 TEST_F(TinyDatabase, BeatNodesStartNearStrengthMinima) {
   const MotionDatabase& db = *db_;
   for (const MotionNode& node : db.nodes) {

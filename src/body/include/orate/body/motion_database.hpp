@@ -134,4 +134,11 @@ void save_motion_database(const std::filesystem::path& path, const MotionDatabas
 // build"), truncated, or inconsistent contents.
 MotionDatabase load_motion_database(const std::filesystem::path& path);
 
+// Whether the database moves enough to gesture with speech: the 90th percentile of its nodes'
+// mean motion strength reaches kLivelyNodeStrength (leg lengths per second). Measured (motion-db
+// info): the built-in gestures 2.14, ZEGGS + Bandai 6.15, the Bandai takes alone 5.20, the
+// built-in library's idle takes alone 0.48.
+inline constexpr double kLivelyNodeStrength = 1.0;
+bool lively(const MotionDatabase& db);
+
 }  // namespace orate::body
