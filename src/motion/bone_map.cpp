@@ -187,9 +187,8 @@ class NameTables {
     }
   }
 
-  // Mixamo, Ready Player Me, ZEGGS and MotionBuilder's HumanIK share the limb names; they differ
-  // in the spine chain. HumanIK characters' joints often carry the character's name with an
-  // underscore ("Character1_Hips"; with a colon the namespace goes anyway).
+  // Mixamo, Ready Player Me and ZEGGS (and HumanIK, below) share the limb names; they differ in
+  // the spine chain.
   void build_mixamo_like(Rig rig) {
     add(rig, hips, {"Hips"});
     add(rig, spine, {"Spine"});
@@ -266,30 +265,48 @@ class NameTables {
     }
   }
 
+  // A rig's trunk and limb names, each bone's alternatives most common first; "{}" in a limb name
+  // stands for the side's token.
+  struct RigNames {
+    std::array<std::vector<std::string>, 6> trunk;  // hips, spine, chest, upperChest, neck, head
+    std::array<std::string, 2> sides;               // the left side's token, the right's
+    // shoulder, upper arm, lower arm, hand, upper leg, lower leg, foot, toes
+    std::array<std::vector<std::string>, 8> limbs;
+  };
+
+  static std::string on_side(std::string pattern, const std::string& token) {
+    if (const auto at = pattern.find("{}"); at != std::string::npos) pattern.replace(at, 2, token);
+    return pattern;
+  }
+
+  void add_names(Rig rig, const RigNames& names) {
+    for (std::size_t i = 0; i < names.trunk.size(); ++i)
+      for (const auto& name : names.trunk[i]) add(rig, bone_at(static_cast<int>(i)), {name});
+    for (Side side : {Side::left, Side::right}) {
+      const Limbs limb = limbs(side);
+      const std::array<Bone, 8> bones = {limb.shoulder,  limb.upper_arm, limb.lower_arm, limb.hand,
+                                         limb.upper_leg, limb.lower_leg, limb.foot,      limb.toes};
+      const std::string& token = names.sides[side == Side::left ? 0 : 1];
+      for (std::size_t k = 0; k < bones.size(); ++k)
+        for (const auto& pattern : names.limbs[k]) add(rig, bones[k], {on_side(pattern, token)});
+    }
+  }
+
+  // MotionBuilder's HumanIK: Mixamo's names, often with the character's name and an underscore
+  // ("Character1_Hips"; with a colon the namespace goes anyway).
   void build_humanik() {
     const Rig rig = Rig::humanik;
-    const auto both = [&](Bone bone, const std::string& name) {
-      add(rig, bone, {"Character1_" + name, name});
+    const auto both = [](const std::string& name) {
+      return std::vector<std::string>{"Character1_" + name, name};
     };
-    both(hips, "Hips");
-    both(spine, "Spine");
-    both(chest, "Spine1");
-    both(upper_chest, "Spine2");
-    both(neck, "Neck");
-    both(head, "Head");
+    add_names(rig, {{both("Hips"), both("Spine"), both("Spine1"), both("Spine2"), both("Neck"), both("Head")},
+                    {"Left", "Right"},
+                    {both("{}Shoulder"), both("{}Arm"), both("{}ForeArm"), both("{}Hand"), both("{}UpLeg"),
+                     both("{}Leg"), both("{}Foot"), both("{}ToeBase")}});
     for (Side side : {Side::left, Side::right}) {
       const std::string s = side == Side::left ? "Left" : "Right";
-      const Limbs limb = limbs(side);
-      both(limb.shoulder, s + "Shoulder");
-      both(limb.upper_arm, s + "Arm");
-      both(limb.lower_arm, s + "ForeArm");
-      both(limb.hand, s + "Hand");
-      both(limb.upper_leg, s + "UpLeg");
-      both(limb.lower_leg, s + "Leg");
-      both(limb.foot, s + "Foot");
-      both(limb.toes, s + "ToeBase");
-      add_fingers(rig, limb, "Character1_" + s + "Hand", {"Thumb", "Index", "Middle", "Ring", "Pinky"});
-      add_fingers(rig, limb, s + "Hand", {"Thumb", "Index", "Middle", "Ring", "Pinky"});
+      add_fingers(rig, limbs(side), "Character1_" + s + "Hand", {"Thumb", "Index", "Middle", "Ring", "Pinky"});
+      add_fingers(rig, limbs(side), s + "Hand", {"Thumb", "Index", "Middle", "Ring", "Pinky"});
     }
   }
 
@@ -298,54 +315,34 @@ class NameTables {
   // thighs, and the twist joints stay unmapped).
   void build_character_creator() {
     const Rig rig = Rig::character_creator;
-    add(rig, hips, {"CC_Base_Hip"});
-    add(rig, spine, {"CC_Base_Waist"});
-    add(rig, chest, {"CC_Base_Spine01"});
-    add(rig, upper_chest, {"CC_Base_Spine02"});
-    add(rig, neck, {"CC_Base_NeckTwist01"});
-    add(rig, head, {"CC_Base_Head"});
-    for (Side side : {Side::left, Side::right}) {
-      const std::string s = side == Side::left ? "CC_Base_L_" : "CC_Base_R_";
-      const Limbs limb = limbs(side);
-      add(rig, limb.shoulder, {s + "Clavicle"});
-      add(rig, limb.upper_arm, {s + "Upperarm"});
-      add(rig, limb.lower_arm, {s + "Forearm"});
-      add(rig, limb.hand, {s + "Hand"});
-      add(rig, limb.upper_leg, {s + "Thigh"});
-      add(rig, limb.lower_leg, {s + "Calf"});
-      add(rig, limb.foot, {s + "Foot"});
-      add(rig, limb.toes, {s + "ToeBase"});
-      add_fingers(rig, limb, s, {"Thumb", "Index", "Mid", "Ring", "Pinky"});
-    }
+    add_names(rig, {{{{"CC_Base_Hip"}, {"CC_Base_Waist"}, {"CC_Base_Spine01"}, {"CC_Base_Spine02"},
+                      {"CC_Base_NeckTwist01"}, {"CC_Base_Head"}}},
+                    {"L", "R"},
+                    {{{"CC_Base_{}_Clavicle"}, {"CC_Base_{}_Upperarm"}, {"CC_Base_{}_Forearm"},
+                      {"CC_Base_{}_Hand"}, {"CC_Base_{}_Thigh"}, {"CC_Base_{}_Calf"}, {"CC_Base_{}_Foot"},
+                      {"CC_Base_{}_ToeBase"}}}});
+    for (Side side : {Side::left, Side::right})
+      add_fingers(rig, limbs(side), side == Side::left ? "CC_Base_L_" : "CC_Base_R_",
+                  {"Thumb", "Index", "Mid", "Ring", "Pinky"});
   }
 
   // The Unreal Engine mannequin (UE4, and UE5's Manny and Quinn with five spine joints):
   // pelvis, spine_01, upperarm_l, lowerarm_l, thigh_l, calf_l, ball_l, index_01_l, ...
   void build_unreal() {
     const Rig rig = Rig::unreal;
-    add(rig, hips, {"pelvis"});
-    add(rig, spine, {"spine_01"});
-    add(rig, chest, {"spine_02"});
-    add(rig, upper_chest, {"spine_05", "spine_03"});
-    add(rig, neck, {"neck_01"});
-    add(rig, head, {"head"});
+    add_names(rig, {{{{"pelvis"}, {"spine_01"}, {"spine_02"}, {"spine_05", "spine_03"}, {"neck_01"}, {"head"}}},
+                    {"l", "r"},
+                    {{{"clavicle_{}"}, {"upperarm_{}"}, {"lowerarm_{}"}, {"hand_{}"}, {"thigh_{}"},
+                      {"calf_{}"}, {"foot_{}"}, {"ball_{}"}}}});
     for (Side side : {Side::left, Side::right}) {
-      const std::string s = side == Side::left ? "_l" : "_r";
       const Limbs limb = limbs(side);
-      add(rig, limb.shoulder, {"clavicle" + s});
-      add(rig, limb.upper_arm, {"upperarm" + s});
-      add(rig, limb.lower_arm, {"lowerarm" + s});
-      add(rig, limb.hand, {"hand" + s});
-      add(rig, limb.upper_leg, {"thigh" + s});
-      add(rig, limb.lower_leg, {"calf" + s});
-      add(rig, limb.foot, {"foot" + s});
-      add(rig, limb.toes, {"ball" + s});
       const std::array<std::array<Bone, 3>, 5> fingers = {limb.thumb, limb.index, limb.middle,
                                                           limb.ring, limb.little};
       const std::array<const char*, 5> names = {"thumb", "index", "middle", "ring", "pinky"};
       for (std::size_t f = 0; f < fingers.size(); ++f)
         for (std::size_t k = 0; k < 3; ++k)
-          add(rig, fingers[f][k], {std::string(names[f]) + "_0" + std::to_string(k + 1) + s});
+          add(rig, fingers[f][k], {std::string(names[f]) + "_0" + std::to_string(k + 1) +
+                                   (side == Side::left ? "_l" : "_r")});
     }
   }
 
@@ -353,23 +350,13 @@ class NameTables {
   // numbered from the thumb (LeftFinger1Metacarpal, LeftFinger2Proximal, LeftFinger2Medial, ...).
   void build_rokoko() {
     const Rig rig = Rig::rokoko;
-    add(rig, hips, {"Hips"});
-    add(rig, spine, {"Spine1", "Spine"});
-    add(rig, chest, {"Spine2"});
-    add(rig, upper_chest, {"Spine4", "Spine3"});
-    add(rig, neck, {"Neck"});
-    add(rig, head, {"Head"});
+    add_names(rig, {{{{"Hips"}, {"Spine1", "Spine"}, {"Spine2"}, {"Spine4", "Spine3"}, {"Neck"}, {"Head"}}},
+                    {"Left", "Right"},
+                    {{{"{}Shoulder"}, {"{}Arm"}, {"{}ForeArm"}, {"{}Hand"}, {"{}Thigh", "{}UpLeg"},
+                      {"{}Shin", "{}Leg"}, {"{}Foot"}, {"{}Toe", "{}ToeBase"}}}});
     for (Side side : {Side::left, Side::right}) {
       const std::string s = side == Side::left ? "Left" : "Right";
       const Limbs limb = limbs(side);
-      add(rig, limb.shoulder, {s + "Shoulder"});
-      add(rig, limb.upper_arm, {s + "Arm"});
-      add(rig, limb.lower_arm, {s + "ForeArm"});
-      add(rig, limb.hand, {s + "Hand"});
-      add(rig, limb.upper_leg, {s + "Thigh", s + "UpLeg"});
-      add(rig, limb.lower_leg, {s + "Shin", s + "Leg"});
-      add(rig, limb.foot, {s + "Foot"});
-      add(rig, limb.toes, {s + "Toe", s + "ToeBase"});
       add(rig, limb.thumb[0], {s + "Finger1Metacarpal"});
       add(rig, limb.thumb[1], {s + "Finger1Proximal"});
       add(rig, limb.thumb[2], {s + "Finger1Distal"});
