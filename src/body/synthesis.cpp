@@ -376,8 +376,6 @@ void lock_feet(const MotionDatabase& db, const SynthesisOptions& options, motion
   }
 }
 
-}  // namespace
-
 // The turn about the up axis and move on the ground taking `pose`'s heading frame onto
 // `target`'s (for apply_root_transform).
 Transform heading_alignment(const MotionDatabase& db, const Pose& pose, const Pose& target,
@@ -518,6 +516,8 @@ void limit_arm_turning(const MotionDatabase& db, const SynthesisOptions& options
     }
   }
 }
+
+}  // namespace
 
 motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& plan,
                                const SynthesisOptions& options,
