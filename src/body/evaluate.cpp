@@ -247,6 +247,27 @@ std::vector<int> salient_joints(const motion::BoneMap& bones) {
   return joints;
 }
 
+// Per step from frame f - 1 to f (entry f; entry 0 is false): whether both wrists moved slower
+// than still_speed_cm_per_s relative to the hips (their step minus the hips'), so a sway of the
+// whole body is no motion. What "still" means for stillness while speaking and rest at the ends.
+std::vector<bool> hands_still_steps(const Clip& clip, const motion::BoneMap& bones,
+                                    const BodyEvalOptions& o) {
+  const double units = units_per_metre(clip, bones, o);
+  const std::vector<int> joints = {bones.require(Bone::hips), bones.require(Bone::left_hand),
+                                   bones.require(Bone::right_hand)};
+  const motion::JointTrajectories where = motion::joint_positions(clip, joints);
+  const double limit = o.still_speed_cm_per_s / kCentimetresPerMetre * units / clip.frame_rate;
+  std::vector<bool> still(u(clip.frame_count()), false);
+  for (int f = 1; f < clip.frame_count(); ++f) {
+    const Vec3 hips_step = where.at(f, 0) - where.at(f - 1, 0);
+    bool quiet = true;
+    for (int k = 1; k <= 2; ++k)
+      quiet = quiet && (where.at(f, k) - where.at(f - 1, k) - hips_step).norm() < limit;
+    still[u(f)] = quiet;
+  }
+  return still;
+}
+
 // The maxima among `beats` that are strokes: from the strength minimum before the beat to the one
 // after it, some salient joint gets at least the stroke threshold away from where it was at the
 // first (BodyEvalOptions::min_stroke_cm and min_stroke_range_fraction).
@@ -566,10 +587,7 @@ StillWhileSpeaking still_while_speaking(const Clip& clip, const motion::BoneMap&
   check_options(options);
   check_clip(clip, "the motion", 2);
   check_speech(speech, clip.duration(), options);
-  const double units = units_per_metre(clip, bones, options);
-  const std::vector<int> joints = {bones.require(Bone::hips), bones.require(Bone::left_hand),
-                                   bones.require(Bone::right_hand)};
-  const motion::JointTrajectories where = motion::joint_positions(clip, joints);
+  const std::vector<bool> hands_still = hands_still_steps(clip, bones, options);
   const int n = clip.frame_count();
 
   // Speaking: the envelope above its voice level, pauses shorter than the gap filled in.
@@ -583,13 +601,9 @@ StillWhileSpeaking still_while_speaking(const Clip& clip, const motion::BoneMap&
       for (int g = std::max(0, f - reach); g <= std::min(n - 1, f + reach); ++g) speaking[u(g)] = true;
 
   StillWhileSpeaking out;
-  const double limit = options.still_speed_cm_per_s / kCentimetresPerMetre * units / clip.frame_rate;
   int spoken = 0, still = 0, run = 0;
   for (int f = 1; f < n; ++f) {
-    const Vec3 hips_step = where.at(f, 0) - where.at(f - 1, 0);
-    bool quiet = true;
-    for (int k = 1; k <= 2; ++k)
-      quiet = quiet && (where.at(f, k) - where.at(f - 1, k) - hips_step).norm() < limit;
+    const bool quiet = hands_still[u(f)];
     if (!speaking[u(f)]) {
       run = 0;
       continue;
@@ -714,20 +728,12 @@ RestAtEnds rest_at_ends(const Clip& clip, const motion::BoneMap& bones,
                         const BodyEvalOptions& options) {
   check_options(options);
   check_clip(clip, "the motion", 2);
-  const double units = units_per_metre(clip, bones, options);
+  const std::vector<bool> still = hands_still_steps(clip, bones, options);
   const std::vector<int> joints = {bones.require(Bone::hips), bones.require(Bone::neck),
                                    bones.require(Bone::left_hand), bones.require(Bone::right_hand)};
   const motion::JointTrajectories where = motion::joint_positions(clip, joints);
   const Vec3 up = options.up.normalized();
   const int n = clip.frame_count();
-  const double limit =
-      options.still_speed_cm_per_s / kCentimetresPerMetre * units / clip.frame_rate;
-  const auto quiet = [&](int f, int g) {  // the step from frame g to frame f
-    const Vec3 hips_step = where.at(f, 0) - where.at(g, 0);
-    for (int k = 2; k <= 3; ++k)
-      if ((where.at(f, k) - where.at(g, k) - hips_step).norm() >= limit) return false;
-    return true;
-  };
   const auto height = [&](int f) {
     const double hips = where.at(f, 0).dot(up), neck = where.at(f, 1).dot(up);
     const double hand = std::max(where.at(f, 2).dot(up), where.at(f, 3).dot(up));
@@ -735,10 +741,10 @@ RestAtEnds rest_at_ends(const Clip& clip, const motion::BoneMap& bones,
   };
   RestAtEnds out;
   int f = 1;
-  while (f < n && quiet(f, f - 1)) ++f;
+  while (f < n && still[u(f)]) ++f;
   out.start_still_seconds = (f - 1) / clip.frame_rate;
   f = n - 2;
-  while (f >= 0 && quiet(f + 1, f)) --f;
+  while (f >= 0 && still[u(f + 1)]) --f;
   out.end_still_seconds = (n - 2 - f) / clip.frame_rate;
   out.start_hand_height = height(0);
   out.end_hand_height = height(n - 1);
