@@ -21,6 +21,11 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 constexpr double kFlatCurveNorm = 1e-9;
 constexpr double kEulerGamma = 0.57721566490153286;
 constexpr auto kBins = static_cast<std::size_t>(kRhythmBins);
+// A frame is at rest, for the level the rhythm cost compares speech with, when its strength is
+// below this fraction of the database's 95th percentile frame.
+constexpr double kStillStrengthFraction = 0.1;
+// A node's bin stands still when its strength is below this fraction of that moving strength.
+constexpr double kStillLevel = 0.15;
 // Cue and onset times may lie this far outside the speech (rounding).
 constexpr double kCueSlackSeconds = 1e-6;
 // Samples of the stroke-alignment kernel per speech frame.
@@ -45,12 +50,39 @@ void check_options(const RetrievalOptions& o) {
   check_option("retrieval", "warp_steps", o.warp_steps, 1, 32);
   check_option("retrieval", "beat_weight", o.beat_weight, 0.0, 1.0);
   check_option("retrieval", "level_weight", o.level_weight, 0.0, 1.0);
+  check_option("retrieval", "still_weight", o.still_weight, 0.0, 1.0);
   check_option("retrieval", "max_stroke_shift_seconds", o.max_stroke_shift_seconds, 0.0, 0.5);
   check_option("retrieval", "beat_sigma_seconds", o.beat_sigma_seconds, 0.0, 1.0, true);
   check_option("retrieval", "min_pause_seconds", o.min_pause_seconds, 0.0, 10.0);
   check_option("retrieval", "max_lead_seconds", o.max_lead_seconds, 0.0, 2.0);
   check_option("retrieval", "stroke_tolerance_seconds", o.stroke_tolerance_seconds, 0.0, 10.0,
                true);
+}
+
+// The strength of the database's motion while it moves: the mean over the frames of its nodes
+// stronger than kStillStrengthFraction of the 95th percentile frame. What a node of typical
+// speaking strength shows, whatever share of the takes stands at rest (the built-in library's
+// lead-ins, tails and idle poses are about half its frames: in the mean over all frames they
+// made every gesture look too strong for speech, and an idle pose the best match of it).
+double moving_strength(const MotionDatabase& db) {
+  std::vector<float> values;
+  for (int n = 0; n < static_cast<int>(db.nodes.size()); ++n) {
+    const auto curve = db.node_strength(n);
+    values.insert(values.end(), curve.begin(), curve.end());
+  }
+  if (values.empty()) return 0.0;
+  std::vector<float> sorted = values;
+  const auto at = sorted.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(sorted.size() - 1));
+  std::nth_element(sorted.begin(), at, sorted.end());
+  const double floor = kStillStrengthFraction * *at;
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (float v : values)
+    if (v > floor) {
+      sum += v;
+      ++count;
+    }
+  return count > 0 ? sum / static_cast<double>(count) : 0.0;
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -389,14 +421,15 @@ void Search::prepare_nodes() {
   double average = 0.0;
   for (const MotionNode& node : db_.nodes) average += node.mean_strength;
   average /= node_count_;
+  const double moving = moving_strength(db_);
   for (int n = 0; n < node_count_; ++n) {
     const auto curve = db_.node_strength(n);
     const std::vector<double> values(curve.begin(), curve.end());
     std::array<double, kBins>& bins = node_bins_[u(n)];
     bin_means(prefix_sums(values), values, 0.0, static_cast<double>(values.size()), bins);
     node_levels_[u(n)] = bins;
-    if (average > 0.0)
-      for (double& b : node_levels_[u(n)]) b /= average;
+    if (moving > 0.0)
+      for (double& b : node_levels_[u(n)]) b /= moving;
     double mean = 0.0;
     const double norm = centre(bins, mean);
     for (double& b : bins) b = norm > kFlatCurveNorm ? b / norm : 0.0;
@@ -528,6 +561,17 @@ SlotCost Search::slot_cost(int node, int start, int length) {
   }
   const double level = std::min(1.0, std::sqrt(squares / kBins) / kLevelScale);
   cost.rhythm = (1.0 - options_.level_weight) * shape + options_.level_weight * level;
+  // Stillness while the voice sounds: the share of the slot's sounding bins in which the node
+  // stands (below kStillLevel of the database's moving strength).
+  int sounding = 0, still = 0;
+  for (std::size_t k = 0; k < kBins; ++k)
+    if (e[k] + envelope_mean_[u(length)] >= silence_level_) {
+      ++sounding;
+      still += m[k] < kStillLevel;
+    }
+  if (sounding > 0)
+    cost.rhythm = (1.0 - options_.still_weight) * cost.rhythm +
+                  options_.still_weight * static_cast<double>(still) / sounding;
   if (has_onsets_) {
     // Strokes on onsets: the node's peaks, warped into the slot (the stroke anchored on the
     // onset nearest to it).

@@ -362,6 +362,42 @@ TEST_F(Retrieval, OnsetsDrawTheStrokes) {
   EXPECT_THAT(test::error_of([&] { retrieve_motion(*db_, input, bad); }), HasSubstr("level_weight"));
 }
 
+TEST(RetrievalStillness, SpeechGetsMotionNotAStandingPose) {
+  // Half the database stands (a long take of the arms at rest, the hips swaying), as the built-in
+  // library's rests and idle poses do: through steady speech the search plays the gestures.
+  const fs::path dir = orate::test::temp_dir("body_retrieval_stillness") / "takes";
+  fs::create_directories(dir);
+  motion::write_bvh(dir / "gestures.bvh", test::make_gesture_clip(8.0, 1.2));
+  motion::write_bvh(dir / "standing.bvh", test::make_gesture_clip(10.0, 0.0));
+  // A fixed edge threshold, as the built-in library's (the standing take's joins cost nothing, so
+  // the 10th percentile of the costs would be 0).
+  BuildOptions options;
+  options.graph.sigma = 0.03;
+  const MotionDatabase db = build_motion_database(dir, options);
+  RetrievalInput input;
+  input.duration_seconds = 10.0;
+  input.onset_envelope = test::pulse_envelope(input.duration_seconds, db.frame_rate, 2.5);
+  const auto standing_seconds = [&](const RetrievalPlan& plan) {
+    double seconds = 0.0;
+    for (const PlannedNode& p : plan.nodes) {
+      const MotionNode& node = db.nodes[static_cast<std::size_t>(p.node)];
+      if (db.takes[static_cast<std::size_t>(node.take)].source == "standing.bvh")
+        seconds += p.end_seconds - p.start_seconds;
+    }
+    return seconds;
+  };
+  const RetrievalPlan plan = retrieve_motion(db, input);
+  expect_valid(db, plan, input.duration_seconds);
+  RetrievalOptions without;
+  without.still_weight = 0.0;
+  std::printf("standing through 10 s of speech: %.2f s, %.2f s without the stillness term\n",
+              standing_seconds(plan), standing_seconds(retrieve_motion(db, input, without)));
+  EXPECT_LE(standing_seconds(plan), 1.0);
+  RetrievalOptions bad;
+  bad.still_weight = 1.5;
+  EXPECT_THAT(test::error_of([&] { retrieve_motion(db, input, bad); }), HasSubstr("still_weight"));
+}
+
 TEST_F(Retrieval, BadInputsAreClearErrors) {
   EXPECT_THAT(test::error_of([] { retrieve_motion(MotionDatabase{}, {5.0, {}, {}, {}}); }),
               HasSubstr("the motion database has no nodes"));

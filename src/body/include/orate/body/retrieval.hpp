@@ -27,8 +27,10 @@
 // lambda_r * C_r * slot seconds otherwise (also added to a slot holding only fallback cues). C_r in [0, 1] mixes three terms, over the node's
 // motion-strength curve and the envelope, both resampled to kRhythmBins bins over the slot:
 // shape (1 - correlation) / 2; level, the RMS difference of the node's curve relative to the
-// nodes' mean strength and the envelope relative to the speech's sounding mean (over
-// kLevelScale, capped at 1), weighted level_weight against shape; and, with onsets, beat_weight
+// database's moving strength (the mean over its frames above a tenth of the 95th percentile) and
+// the envelope relative to the speech's sounding mean (over kLevelScale, capped at 1), weighted
+// level_weight against shape; stillness, the share of the slot's sounding bins in which the node
+// stands, still_weight of those two; and, with onsets, beat_weight
 // of (1 - mean over the node's strength peaks of exp(-d^2 / 2 beat_sigma^2)), d from the warped
 // peak to the nearest onset. In a silent slot C_r is the node's mean strength relative to the
 // nodes' mean strength times kIdleScale (capped at 1), so silence gets idle motion. The plan
@@ -123,6 +125,10 @@ struct RetrievalOptions {
   // sounding mean, RMS difference over the bins) rather than shape correlation; [0, 1].
   // Default 0.9.
   double level_weight = 0.9;
+  // Share of the envelope rhythm cost that is stillness while the voice sounds: of the slot's
+  // bins where the envelope is above the silence level, the share in which the node stands
+  // (its strength under 0.15 of the database's strength while moving); [0, 1]. Default 0.5.
+  double still_weight = 0.5;
   // Width of the stroke-alignment kernel exp(-d^2 / 2 sigma^2), d the distance of a stroke to
   // the nearest onset; (0, 1] s. Default 0.1.
   double beat_sigma_seconds = 0.1;
