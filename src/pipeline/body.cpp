@@ -33,6 +33,30 @@ double sample(const std::vector<float>& values, const audio::Features& features,
   return values[i] * (1.0 - w) + values[j] * w;
 }
 
+// A pronoun (the self and you kinds) is stressed when the strongest prosodic accent on its word
+// (kStressSlackSeconds either side) reaches kStressedAccent and at least kStressedShare of the
+// strongest accent within kStressWindowSeconds of the word: the phrase leans on it, as on a
+// contrast ("not them, *us*"), not on the content words around it.
+constexpr double kStressSlackSeconds = 0.05;
+constexpr double kStressWindowSeconds = 1.0;
+constexpr double kStressedAccent = 0.35;
+constexpr double kStressedShare = 0.8;
+
+bool pronoun_kind(text::SemanticKind kind) {
+  return kind == text::SemanticKind::self || kind == text::SemanticKind::you;
+}
+
+bool stressed(const TimedSemanticTag& timed, const audio::Features& features) {
+  double own = 0.0, near = 0.0;
+  for (const audio::Accent& accent : features.accents) {
+    if (accent.time >= timed.start - kStressSlackSeconds && accent.time <= timed.end + kStressSlackSeconds)
+      own = std::max(own, static_cast<double>(accent.strength));
+    if (accent.time >= timed.start - kStressWindowSeconds && accent.time <= timed.end + kStressWindowSeconds)
+      near = std::max(near, static_cast<double>(accent.strength));
+  }
+  return own >= kStressedAccent && own >= kStressedShare * near;
+}
+
 }  // namespace
 
 std::vector<float> speech_envelope(const audio::Features& features, double frame_rate,
@@ -68,13 +92,19 @@ std::vector<float> speech_envelope(const audio::Features& features, double frame
 }
 
 std::vector<body::SemanticCue> semantic_cues(const Analysis& analysis,
-                                             std::vector<std::size_t>* tags) {
+                                             std::vector<std::size_t>* tags,
+                                             std::vector<std::size_t>* unstressed) {
   std::vector<body::SemanticCue> cues;
   if (tags) tags->clear();
+  if (unstressed) unstressed->clear();
   const double duration = analysis.speech.audio.duration();
   for (std::size_t i = 0; i < analysis.semantic.size(); ++i) {
     const auto& timed = analysis.semantic[i];
     if (!timed.timed) continue;
+    if (pronoun_kind(timed.tag.kind) && !timed.tag.forced && !stressed(timed, analysis.features)) {
+      if (unstressed) unstressed->push_back(i);
+      continue;
+    }
     body::SemanticCue cue;
     cue.kind = timed.tag.kind;
     cue.stroke_time = std::clamp(timed.stroke, 0.0, duration);
@@ -106,7 +136,7 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
   const double offset = skipped / db.frame_rate;
   body::RetrievalInput input;
   input.duration_seconds = duration - offset;
-  input.cues = semantic_cues(analysis, &out.cue_tags);
+  input.cues = semantic_cues(analysis, &out.cue_tags, &out.unstressed_tags);
   out.cues = input.cues;
   for (auto& cue : input.cues) cue.stroke_time = std::max(0.0, cue.stroke_time - offset);
   input.onset_envelope = speech_envelope(analysis.features, db.frame_rate, duration);
@@ -182,6 +212,8 @@ nlohmann::ordered_json plan_json(const BodyPerformance& body, const Analysis& an
   }
   auto& fallback = plan["beat_fallback"] = nlohmann::ordered_json::array();
   for (std::size_t cue : body.plan.fallback_cues) fallback.push_back(body.cue_tags.at(cue));
+  auto& unstressed = plan["unstressed_pronouns"] = nlohmann::ordered_json::array();
+  for (std::size_t tag : body.unstressed_tags) unstressed.push_back(tag);
   auto& pauses = plan["pauses"] = nlohmann::ordered_json::array();
   for (const auto& pause : body.plan.pauses)
     pauses.push_back({{"start", rounded(pause.start_seconds)}, {"end", rounded(pause.end_seconds)}});

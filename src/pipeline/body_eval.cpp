@@ -87,19 +87,29 @@ BodyPlanSummary read_body_plan(const nlohmann::json& performance, const std::str
     std::sort(summary.joins.begin(), summary.joins.end());
     summary.joins.erase(std::unique(summary.joins.begin(), summary.joins.end()), summary.joins.end());
   }
-  std::vector<bool> fallback;
-  if (plan.contains("beat_fallback") && plan["beat_fallback"].is_array())
-    for (const auto& index : plan["beat_fallback"]) {
-      if (!index.is_number_unsigned()) fail("{}: body.plan.beat_fallback holds a non-index", source);
-      const auto i = index.get<std::size_t>();
-      if (fallback.size() <= i) fallback.resize(i + 1, false);
-      fallback[i] = true;
-    }
+  // The tags a plan's field lists (indices into "semantic").
+  const auto listed = [&](const char* field) {
+    std::vector<bool> out;
+    if (plan.contains(field) && plan[field].is_array())
+      for (const auto& index : plan[field]) {
+        if (!index.is_number_unsigned()) fail("{}: body.plan.{} holds a non-index", source, field);
+        const auto i = index.get<std::size_t>();
+        if (out.size() <= i) out.resize(i + 1, false);
+        out[i] = true;
+      }
+    return out;
+  };
+  const std::vector<bool> fallback = listed("beat_fallback");
+  const std::vector<bool> unstressed = listed("unstressed_pronouns");
   if (performance.contains("semantic") && performance["semantic"].is_array()) {
     const auto& semantic = performance["semantic"];
     for (std::size_t i = 0; i < semantic.size(); ++i) {
       if (i < fallback.size() && fallback[i]) {
         ++summary.fallback_tags;
+        continue;
+      }
+      if (i < unstressed.size() && unstressed[i]) {
+        ++summary.unstressed_tags;
         continue;
       }
       const std::string where = fmt::format("{}: semantic[{}]", source, i);
@@ -145,6 +155,7 @@ BodyEvalReport evaluate_body(const BodyEvalInput& input) {
     report.roughness = body::transition_roughness(input.motion, bones, input.plan->joins, input.options);
     report.coverage = body::semantic_coverage(input.plan->tags, input.plan->gestures, input.options);
     report.fallback_tags = input.plan->fallback_tags;
+    report.unstressed_tags = input.plan->unstressed_tags;
   }
   if (input.other) report.diversity = body::diversity(input.motion, *input.other, bones, input.options);
   return report;
@@ -197,8 +208,8 @@ std::string format_report(const BodyEvalReport& r) {
                        r.roughness->joins);
   if (r.coverage)
     out += fmt::format("semantic coverage: {:.2f} ({} of {} tags; {} more of kinds the database "
-                       "lacks)\n", r.coverage->fraction, r.coverage->covered, r.coverage->tags,
-                       r.fallback_tags);
+                       "lacks, {} unstressed pronouns left to the rhythm)\n", r.coverage->fraction,
+                       r.coverage->covered, r.coverage->tags, r.fallback_tags, r.unstressed_tags);
   if (r.diversity)
     out += fmt::format("diversity: {:.2f} cm ({:.3f} leg lengths) mean joint distance\n",
                        r.diversity->mean_distance_cm, r.diversity->mean_distance_leg_lengths);
@@ -275,6 +286,7 @@ nlohmann::ordered_json to_json(const BodyEvalReport& r) {
     j["semantic_coverage"]["covered"] = r.coverage->covered;
     j["semantic_coverage"]["tags"] = r.coverage->tags;
     j["semantic_coverage"]["tags_without_gesture_kind"] = r.fallback_tags;
+    j["semantic_coverage"]["unstressed_pronouns"] = r.unstressed_tags;
   }
   if (r.diversity) {
     j["diversity"]["mean_distance_cm"] = rounded(r.diversity->mean_distance_cm);

@@ -77,16 +77,58 @@ TEST_F(BodyStage, CuesAreTheTimedSemanticTags) {
   AnalyzeRequest request;
   request.text = "Thank you. I have three ideas.";
   const Analysis analysis = analyze(request);
-  std::vector<std::size_t> tags;
-  const auto cues = semantic_cues(analysis, &tags);
-  ASSERT_EQ(cues.size(), analysis.semantic.size());
+  std::vector<std::size_t> tags, unstressed;
+  const auto cues = semantic_cues(analysis, &tags, &unstressed);
   ASSERT_EQ(tags.size(), cues.size());
+  // Every timed tag is a cue or an unstressed pronoun.
+  ASSERT_EQ(cues.size() + unstressed.size(), analysis.semantic.size());
   for (std::size_t i = 0; i < cues.size(); ++i) {
     const auto& tag = analysis.semantic[tags[i]];
     EXPECT_EQ(cues[i].kind, tag.tag.kind);
     EXPECT_DOUBLE_EQ(cues[i].stroke_time, tag.stroke);
   }
   EXPECT_EQ(cues.front().kind, text::SemanticKind::thanks);
+  for (std::size_t tag : unstressed) EXPECT_EQ(analysis.semantic[tag].tag.kind, text::SemanticKind::self);
+}
+
+TEST_F(BodyStage, OnlyStressedPronounsGetAGesture) {
+  AnalyzeRequest request;
+  request.text = "I have three ideas.";
+  Analysis analysis = analyze(request);
+  std::size_t self = analysis.semantic.size();
+  for (std::size_t i = 0; i < analysis.semantic.size(); ++i)
+    if (analysis.semantic[i].tag.kind == text::SemanticKind::self) self = i;
+  ASSERT_LT(self, analysis.semantic.size());
+  const auto& word = analysis.semantic[self];
+  const auto is_cue = [&](const Analysis& a) {
+    std::vector<std::size_t> tags, unstressed;
+    semantic_cues(a, &tags, &unstressed);
+    const bool cue = std::find(tags.begin(), tags.end(), self) != tags.end();
+    EXPECT_NE(cue, std::find(unstressed.begin(), unstressed.end(), self) != unstressed.end());
+    return cue;
+  };
+  // No accent on "I", a strong one on "three": left to the rhythm.
+  analysis.features.accents = {{word.end + 0.3, 1.0f}};
+  EXPECT_FALSE(is_cue(analysis));
+  // The phrase leans on "I": a gesture.
+  analysis.features.accents = {{(word.start + word.end) / 2, 0.9f}, {word.end + 0.3, 1.0f}};
+  EXPECT_TRUE(is_cue(analysis));
+  // A weak accent, or one well below its neighbour's: none.
+  analysis.features.accents = {{(word.start + word.end) / 2, 0.3f}};
+  EXPECT_FALSE(is_cue(analysis));
+  analysis.features.accents = {{(word.start + word.end) / 2, 0.5f}, {word.end + 0.3, 1.0f}};
+  EXPECT_FALSE(is_cue(analysis));
+  // Markup asks for it: a gesture whatever the accents.
+  analysis.features.accents.clear();
+  analysis.semantic[self].tag.forced = true;
+  EXPECT_TRUE(is_cue(analysis));
+  // Other kinds are not held back.
+  for (std::size_t i = 0; i < analysis.semantic.size(); ++i)
+    if (i != self) {
+      std::vector<std::size_t> tags;
+      semantic_cues(analysis, &tags);
+      EXPECT_NE(std::find(tags.begin(), tags.end(), i), tags.end());
+    }
 }
 
 TEST_F(BodyStage, AnimateAddsBodyMotionThatPerformsTheText) {
@@ -175,6 +217,23 @@ TEST(BodyPlanJson, PauseEndsInsideTheSpeechAreJoins) {
   performance["body"]["plan"]["pauses"] = 3;
   EXPECT_THAT(body::test::error_of([&] { read_body_plan(performance, "p.json"); }),
               HasSubstr("p.json: body.plan.pauses is not an array"));
+}
+
+TEST(BodyPlanJson, TagsLeftToBeatsAreNotCountedAsWanted) {
+  auto performance = nlohmann::json::parse(R"({
+      "semantic": [{"kind": "self", "stroke": 0.2}, {"kind": "three", "stroke": 0.6},
+                   {"kind": "you", "stroke": 1.2}, {"kind": "here", "stroke": 1.8}],
+      "body": {"plan": {
+        "nodes": [{"start": 0, "end": 2, "source": "a", "first_frame": 0, "end_frame": 60, "kind": "three", "stroke": 0.6}],
+        "beat_fallback": [3], "unstressed_pronouns": [0, 2]}}})");
+  const BodyPlanSummary summary = read_body_plan(performance, "p.json");
+  ASSERT_EQ(summary.tags.size(), 1u);
+  EXPECT_EQ(summary.tags[0].kind, text::SemanticKind::three);
+  EXPECT_EQ(summary.fallback_tags, 1);
+  EXPECT_EQ(summary.unstressed_tags, 2);
+  performance["body"]["plan"]["unstressed_pronouns"] = {-1};
+  EXPECT_THAT(body::test::error_of([&] { read_body_plan(performance, "p.json"); }),
+              HasSubstr("p.json: body.plan.unstressed_pronouns holds a non-index"));
 }
 
 TEST_F(BodyStage, NoDatabaseNoBody) {

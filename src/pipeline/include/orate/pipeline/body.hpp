@@ -53,6 +53,8 @@ struct BodyPerformance {
   std::vector<NodeSource> sources;      // per plan node
   std::vector<body::SemanticCue> cues;  // plan.nodes[i].cue indexes these
   std::vector<std::size_t> cue_tags;    // per cue: its index in Analysis::semantic
+  // Tags left to the rhythm: self and you pronouns the speech does not stress (semantic_cues).
+  std::vector<std::size_t> unstressed_tags;
   // On the database skeleton; at the face's frame rate (synthesis.frame_rate 0) it has the
   // face's frame count (the last pose held for the frame at the very end).
   motion::Clip clip;
@@ -75,9 +77,13 @@ std::vector<float> speech_envelope(const audio::Features& features, double frame
 
 // The cues of the analysis's timed semantic tags (markup clips included; retrieval performs them
 // as beat gestures until the database can name clips), with each cue's index in
-// Analysis::semantic in `tags` when given.
+// Analysis::semantic in `tags` when given. A self or you pronoun gets a cue only where the speech
+// stresses it (its word carries an accent of at least 0.35 and 0.8 of the strongest within 1 s)
+// or markup asks for it; the others are left to the rhythm, their indices in `unstressed`: a
+// hand on the chest at every "we" and a point at every "you" reads as a tic.
 std::vector<body::SemanticCue> semantic_cues(const Analysis& analysis,
-                                             std::vector<std::size_t>* tags = nullptr);
+                                             std::vector<std::size_t>* tags = nullptr,
+                                             std::vector<std::size_t>* unstressed = nullptr);
 
 // Throws orate::Error from retrieval or synthesis (options out of range, an unusable database).
 BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabase& db,
@@ -86,7 +92,8 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
 // The plan as JSON: database frame rate, and per node its index, source file, frame range in the
 // take (at the database frame rate), kind ("beat" for beat/idle motion), slot start/end, warp,
 // unweighted costs and the cue it performs (index into "semantic" of the timeline, with kind and
-// word). Also the total cost and the cues performed as beat gestures.
+// word). Also the total cost, the cues performed as beat gestures and the unstressed pronouns
+// left to the rhythm ("unstressed_pronouns": indices into "semantic").
 nlohmann::ordered_json plan_json(const BodyPerformance& body, const Analysis& analysis);
 
 }  // namespace orate::pipeline

@@ -30,6 +30,7 @@ struct BodyPlanSummary {
   std::vector<double> joins;  // seconds: transitions (not a take's consecutive nodes)
   std::vector<body::SemanticCue> tags;             // timed semantic tags with a gesture kind
   int fallback_tags = 0;  // tags whose kind the database lacks (beat_fallback): not counted
+  int unstressed_tags = 0;  // pronouns left to the rhythm (unstressed_pronouns): not counted
   std::vector<body::PerformedGesture> gestures;    // semantic nodes of the plan
   std::vector<std::string> node_kinds;  // every planned node's kind ("beat" or a semantic kind)
 };
@@ -67,6 +68,7 @@ struct BodyEvalReport {
   std::optional<body::SemanticCoverage> coverage;
   std::vector<KindShare> kinds;  // with a plan
   int fallback_tags = 0;
+  int unstressed_tags = 0;
   std::optional<body::DiversityScores> diversity;
 };
 
