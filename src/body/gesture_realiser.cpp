@@ -37,6 +37,13 @@ constexpr double kSwayShare = 0.02;
 constexpr double kSpringHz = 3.5;
 constexpr double kSpringDamping = 0.55;
 constexpr double kKneeSlackShare = 0.012;
+// Seeded variation makes a raised hand drift through each hold: it sags this much (metres) and
+// wanders by this much (standard deviation per axis) over the hold, so a held gesture is never
+// frozen (a hold held exactly left the hands still for a third of a semantic gesture); holds
+// shorter than kMinimumDriftSeconds after the hand's last key stay put.
+constexpr double kHoldSagMetres = 0.015;
+constexpr double kHoldDriftMetres = 0.008;
+constexpr double kMinimumDriftSeconds = 0.1;
 // A semantic take's segment (its database node) reaches this far into the rest before the
 // preparation and after the retraction: 4 of the 5 frames (at 30 fps) that the database compares
 // at a transition are then at rest, so the graph joins gestures where the hands rest, cheaply and
@@ -86,6 +93,7 @@ std::vector<Key<HandState>> hand_keys(const GestureSpace& space, Side side, cons
   const HandState rest_state = hand_state(space, side, rest);
   std::vector<Key<HandState>> keys{{0.0, rest_state}, {start, rest_state}};
   std::normal_distribution<double> jitter(0.0, vary ? 0.02 : 0.0);
+  std::normal_distribution<double> drift(0.0, kHoldDriftMetres);
   for (std::size_t p = 0; p < gesture.phases.size(); ++p) {
     const GesturePhase& phase = gesture.phases[p];
     // Mirrored, the gesture's left hand plays on the right and back: the gesture space is
@@ -98,6 +106,14 @@ std::vector<Key<HandState>> hand_keys(const GestureSpace& space, Side side, cons
                     Vec3(jitter(random), jitter(random), jitter(random));
     } else if (phase.kind == PhaseKind::retraction) {
       state = rest_state;
+    } else if (phase.kind == PhaseKind::hold && vary &&
+               (keys.back().value.wrist - rest_state.wrist).norm() > kHoldDriftMetres &&
+               ends[p] > keys.back().time + kMinimumDriftSeconds) {
+      // A raised hand holding drifts a little, sagging and wandering, as a held hand does.
+      state = keys.back().value;
+      state.wrist += Vec3(drift(random), drift(random) - kHoldSagMetres, drift(random));
+      keys.push_back({ends[p], state});
+      continue;
     } else {
       continue;  // the hand keeps its last key
     }

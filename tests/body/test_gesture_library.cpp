@@ -146,6 +146,26 @@ TEST(Realise, StartsAndEndsAtRestAndStrikesAtTheStroke) {
   EXPECT_LT((rig.at(take.clip, stroke_frame, Bone::left_hand) - left_rest).norm(), 1e-6);
 }
 
+TEST(Realise, ARaisedHandDriftsThroughAHold) {
+  const Rig rig;
+  const GestureLibrary lib = library();
+  // The stop gesture holds 0.4 s after its stroke settles (0.12 s): with seeded variation the
+  // wrist moves a centimetre or a few through it, without it not at all.
+  const auto travel = [&](const RealiseOptions& options) {
+    const RealisedGesture take = realise(rig.space, lib, lib.gestures[0], options);
+    const double fps = take.clip.frame_rate;
+    const int settled = static_cast<int>(std::lround((take.stroke + 0.15) * fps));
+    const int held = static_cast<int>(std::lround((take.stroke + 0.33) * fps));
+    return (rig.at(take.clip, held, Bone::right_hand) - rig.at(take.clip, settled, Bone::right_hand)).norm();
+  };
+  EXPECT_LT(travel({.vary = false, .breathe = false, .sway = false}), 1e-9);
+  for (std::uint64_t seed = 0; seed < 4; ++seed) {
+    const double moved = travel({.seed = seed, .breathe = false, .sway = false});
+    EXPECT_GT(moved, 0.004) << seed;
+    EXPECT_LT(moved, 0.05) << seed;
+  }
+}
+
 TEST(Realise, BriskFormIsQuickerAndSmaller) {
   const Rig rig;
   const GestureLibrary lib = brisk_library();

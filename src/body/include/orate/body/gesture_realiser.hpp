@@ -23,7 +23,8 @@ namespace orate::body {
 
 struct RealiseOptions {
   std::uint64_t seed = 0;
-  bool vary = true;       // seeded amplitude (0.85-1.15), tempo (0.9-1.1) and wrist jitter (2 cm)
+  bool vary = true;       // seeded amplitude (0.85-1.15), tempo (0.9-1.1), wrist jitter (2 cm) and
+                          // a raised hand's drift through its holds
   bool mirror = false;    // the other hand does what the gesture's right hand does, and back
   bool breathe = true;    // the chest's breathing (the hands ride on it by a few millimetres)
   bool sway = true;       // the weight shifting between the feet (hips sway, feet planted)
