@@ -21,9 +21,6 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 constexpr double kFlatCurveNorm = 1e-9;
 constexpr double kEulerGamma = 0.57721566490153286;
 constexpr auto kBins = static_cast<std::size_t>(kRhythmBins);
-// A frame is at rest, for the level the rhythm cost compares speech with, when its strength is
-// below this fraction of the database's 95th percentile frame.
-constexpr double kStillStrengthFraction = 0.1;
 // A node's bin stands still when its strength is below this fraction of that moving strength.
 constexpr double kStillLevel = 0.15;
 // Cue and onset times may lie this far outside the speech (rounding).
@@ -57,32 +54,6 @@ void check_options(const RetrievalOptions& o) {
   check_option("retrieval", "max_lead_seconds", o.max_lead_seconds, 0.0, 2.0);
   check_option("retrieval", "stroke_tolerance_seconds", o.stroke_tolerance_seconds, 0.0, 10.0,
                true);
-}
-
-// The strength of the database's motion while it moves: the mean over the frames of its nodes
-// stronger than kStillStrengthFraction of the 95th percentile frame. What a node of typical
-// speaking strength shows, whatever share of the takes stands at rest (the built-in library's
-// lead-ins, tails and idle poses are about half its frames: in the mean over all frames they
-// made every gesture look too strong for speech, and an idle pose the best match of it).
-double moving_strength(const MotionDatabase& db) {
-  std::vector<float> values;
-  for (int n = 0; n < static_cast<int>(db.nodes.size()); ++n) {
-    const auto curve = db.node_strength(n);
-    values.insert(values.end(), curve.begin(), curve.end());
-  }
-  if (values.empty()) return 0.0;
-  std::vector<float> sorted = values;
-  const auto at = sorted.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(sorted.size() - 1));
-  std::nth_element(sorted.begin(), at, sorted.end());
-  const double floor = kStillStrengthFraction * *at;
-  double sum = 0.0;
-  std::size_t count = 0;
-  for (float v : values)
-    if (v > floor) {
-      sum += v;
-      ++count;
-    }
-  return count > 0 ? sum / static_cast<double>(count) : 0.0;
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -433,8 +404,7 @@ void Search::prepare_nodes() {
     double mean = 0.0;
     const double norm = centre(bins, mean);
     for (double& b : bins) b = norm > kFlatCurveNorm ? b / norm : 0.0;
-    idle_cost_[u(n)] =
-        average > 0.0 ? std::min(1.0, db_.nodes[u(n)].mean_strength / (kIdleScale * average)) : 0.0;
+    idle_cost_[u(n)] = silent_slot_cost(db_.nodes[u(n)].mean_strength, average, moving);
   }
 }
 
@@ -778,6 +748,35 @@ double node_time_at(const MotionDatabase& db, const PlannedNode& p, double t) {
   const double end = p.start_seconds + frames * p.warp;
   return t <= anchor ? stroke * (t - p.start_seconds) / (anchor - p.start_seconds)
                      : stroke + (frames - stroke) * (t - anchor) / (end - anchor);
+}
+
+// The built-in library's lead-ins, tails and idle poses are about half its frames: in the mean
+// over all nodes they made every gesture look too strong for speech, and an idle pose the best
+// match of it.
+double moving_strength(const MotionDatabase& db) {
+  std::vector<float> values;
+  for (int n = 0; n < static_cast<int>(db.nodes.size()); ++n) {
+    const auto curve = db.node_strength(n);
+    values.insert(values.end(), curve.begin(), curve.end());
+  }
+  if (values.empty()) return 0.0;
+  std::vector<float> sorted = values;
+  const auto at = sorted.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(sorted.size() - 1));
+  std::nth_element(sorted.begin(), at, sorted.end());
+  const double floor = kStillStrengthFraction * *at;
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (float v : values)
+    if (v > floor) {
+      sum += v;
+      ++count;
+    }
+  return count > 0 ? sum / static_cast<double>(count) : 0.0;
+}
+
+double silent_slot_cost(double mean_strength, double average, double moving) {
+  if (!(average > 0.0)) return 0.0;
+  return std::min(1.0, std::max(0.0, mean_strength - kCalmStrengthFraction * moving) / (kIdleScale * average));
 }
 
 RetrievalPlan retrieve_motion(const MotionDatabase& db, const RetrievalInput& input,

@@ -254,13 +254,33 @@ TEST_F(Retrieval, SilenceGetsCalmMotion) {
   int silent_slots = 0;
   for (const PlannedNode& p : plan.nodes)
     if (p.start_seconds >= 4.0 && p.end_seconds <= 8.0) {
-      ++silent_slots;  // rhythm cost of a silent slot: mean strength over kIdleScale x the mean
+      ++silent_slots;  // rhythm cost of a silent slot: strength above the calm floor
       EXPECT_NEAR(p.rhythm_cost,
-                  std::min(1.0, db_->nodes[static_cast<std::size_t>(p.node)].mean_strength /
-                                    (kIdleScale * average)),
+                  silent_slot_cost(db_->nodes[static_cast<std::size_t>(p.node)].mean_strength,
+                                   average, moving_strength(*db_)),
                   kIdleCostTolerance);
     }
   EXPECT_GE(silent_slots, 1);
+}
+
+TEST(RetrievalSilence, CalmMotionDoesForAPauseAsWellAsStanding) {
+  // The silent-slot cost: nothing up to 0.3 of the moving strength, then linear in the strength
+  // over 1.5 x the nodes' mean, capped at 1.
+  EXPECT_DOUBLE_EQ(silent_slot_cost(0.0, 1.0, 2.0), 0.0);
+  EXPECT_DOUBLE_EQ(silent_slot_cost(0.6, 1.0, 2.0), 0.0);
+  EXPECT_NEAR(silent_slot_cost(1.35, 1.0, 2.0), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(silent_slot_cost(5.0, 1.0, 2.0), 1.0);
+  EXPECT_DOUBLE_EQ(silent_slot_cost(1.0, 0.0, 2.0), 0.0);
+  // The moving strength leaves out the frames at rest: a database half standing has the moving
+  // strength of its other half.
+  const fs::path dir = orate::test::temp_dir("body_retrieval_moving") / "takes";
+  fs::create_directories(dir);
+  motion::write_bvh(dir / "gestures.bvh", test::make_gesture_clip(8.0, 1.2));
+  const MotionDatabase lively = build_motion_database(dir);
+  motion::write_bvh(dir / "standing.bvh", test::make_gesture_clip(8.0, 0.0));
+  const MotionDatabase half = build_motion_database(dir);
+  EXPECT_GT(moving_strength(lively), 0.0);
+  EXPECT_NEAR(moving_strength(half), moving_strength(lively), 0.05 * moving_strength(lively));
 }
 
 TEST_F(Retrieval, PlanListsThePausesOfTheSpeech) {
@@ -364,7 +384,8 @@ TEST_F(Retrieval, OnsetsDrawTheStrokes) {
 
 TEST(RetrievalStillness, SpeechGetsMotionNotAStandingPose) {
   // Half the database stands (a long take of the arms at rest, the hips swaying), as the built-in
-  // library's rests and idle poses do: through steady speech the search plays the gestures.
+  // library's rests and idle poses do: through speech, quiet stretches too, the search plays the
+  // gestures.
   const fs::path dir = orate::test::temp_dir("body_retrieval_stillness") / "takes";
   fs::create_directories(dir);
   motion::write_bvh(dir / "gestures.bvh", test::make_gesture_clip(8.0, 1.2));
@@ -376,7 +397,9 @@ TEST(RetrievalStillness, SpeechGetsMotionNotAStandingPose) {
   const MotionDatabase db = build_motion_database(dir, options);
   RetrievalInput input;
   input.duration_seconds = 10.0;
-  input.onset_envelope = test::pulse_envelope(input.duration_seconds, db.frame_rate, 2.5);
+  // Loud and quiet stretches of 2 s: the quiet ones' level alone would ask for the standing take.
+  for (int f = 0; f < static_cast<int>(std::lround(input.duration_seconds * db.frame_rate)); ++f)
+    input.onset_envelope.push_back(f / db.frame_rate - 4.0 * std::floor(f / db.frame_rate / 4.0) < 2.0 ? 1.0f : 0.15f);
   const auto standing_seconds = [&](const RetrievalPlan& plan) {
     double seconds = 0.0;
     for (const PlannedNode& p : plan.nodes) {
@@ -390,9 +413,11 @@ TEST(RetrievalStillness, SpeechGetsMotionNotAStandingPose) {
   expect_valid(db, plan, input.duration_seconds);
   RetrievalOptions without;
   without.still_weight = 0.0;
+  const double unchecked = standing_seconds(retrieve_motion(db, input, without));
   std::printf("standing through 10 s of speech: %.2f s, %.2f s without the stillness term\n",
-              standing_seconds(plan), standing_seconds(retrieve_motion(db, input, without)));
+              standing_seconds(plan), unchecked);
   EXPECT_LE(standing_seconds(plan), 1.0);
+  EXPECT_GT(unchecked, 2.0);  // the quiet stretches do ask for it without the term
   RetrievalOptions bad;
   bad.still_weight = 1.5;
   EXPECT_THAT(test::error_of([&] { retrieve_motion(db, input, bad); }), HasSubstr("still_weight"));

@@ -303,18 +303,14 @@ TEST_F(Synthesis, RootAndRotationsAreContinuousAtJoins) {
 }
 
 TEST_F(Synthesis, MotionCalmsInPausesAndResumesSmoothly) {
-  // 12 s of syllable pulses with silence from 4 to 8 s: the plan's one pause.
+  // A plan retrieved for 12 s of syllable pulses, given a pause from 4 to 8 s: synthesis calms
+  // whatever plays there, here lively motion (for a real silence retrieval picks calm motion
+  // already, and how much a low pass calms that depends on which).
   RetrievalInput input;
   input.duration_seconds = 12.0;
   input.onset_envelope = test::pulse_envelope(12.0, db_->frame_rate, 2.5);
-  std::fill(input.onset_envelope.begin() + 120, input.onset_envelope.begin() + 240, 0.0f);
-  // The tiny database has no still motion, and which swings the search plays in the pause sets
-  // how much a low pass calms them: the stillness term off, it plays the brisk ones this test
-  // was written for (3.6 deg/frame, calmed to 0.47 of it; with the term, slower ones, to 0.53).
-  RetrievalOptions brisk;
-  brisk.still_weight = 0.0;
-  const RetrievalPlan p = retrieve_motion(*db_, input, brisk);
-  ASSERT_EQ(p.pauses.size(), 1u);
+  RetrievalPlan p = retrieve_motion(*db_, input);
+  p.pauses = {{4.0, 8.0}};
   SynthesisOptions calm, lively;
   lively.pause_calm_seconds = 0.0;
   calm.foot_locking = lively.foot_locking = false;  // compare the motion itself

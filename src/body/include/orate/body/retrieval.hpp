@@ -32,8 +32,9 @@
 // level_weight against shape; stillness, the share of the slot's sounding bins in which the node
 // stands, still_weight of those two; and, with onsets, beat_weight
 // of (1 - mean over the node's strength peaks of exp(-d^2 / 2 beat_sigma^2)), d from the warped
-// peak to the nearest onset. In a silent slot C_r is the node's mean strength relative to the
-// nodes' mean strength times kIdleScale (capped at 1), so silence gets idle motion. The plan
+// peak to the nearest onset. In a silent slot C_r is silent_slot_cost: the node's mean strength
+// above a calm floor, relative to the nodes' mean strength times kIdleScale (capped at 1), so
+// silence gets calm motion. The plan
 // also lists the speech's pauses (the envelope below kSilenceFraction of its mean for at least
 // min_pause_seconds), less each gesture's way to its stroke, where synthesis calms the motion.
 // A seed adds Gumbel noise (scaled by `temperature`) to every candidate slot's cost: the same
@@ -71,6 +72,13 @@ inline constexpr double kSilenceFraction = 0.2;
 // second; the database's strongest one used to set the scale, and let strong motion through
 // pauses for a third of that).
 inline constexpr double kIdleScale = 1.5;
+// In a silent slot a node costs only its mean strength above this fraction of the database's
+// moving strength: calm motion does for a pause as well as standing does, so a short pause
+// need not go to an idle pose, which stands on into the speech after it (issue 18).
+inline constexpr double kCalmStrengthFraction = 0.3;
+// A frame moves, for the moving strength, when its strength is at least this fraction of the
+// database's 95th-percentile frame.
+inline constexpr double kStillStrengthFraction = 0.1;
 // The envelope may differ from round(duration * frame_rate) by this many frames (rounding).
 inline constexpr int kEnvelopeLengthSlackFrames = 2;
 
@@ -206,6 +214,16 @@ struct RetrievalPlan {
   // calms the motion there.
   std::vector<Pause> pauses;
 };
+
+// The strength of the database's motion while it moves: the mean over its nodes' frames above
+// kStillStrengthFraction of the 95th-percentile frame (leg lengths per second; 0 for a database
+// without frames). The rhythm cost's level term relates node strength to it.
+double moving_strength(const MotionDatabase& db);
+
+// C_r of a node of `mean_strength` in a silent slot: its strength above kCalmStrengthFraction x
+// `moving` (the database's moving strength), over kIdleScale x `average` (the nodes' mean
+// strength), capped at 1; 0 when `average` is not positive.
+double silent_slot_cost(double mean_strength, double average, double moving);
 
 // Throws orate::Error on a database without nodes, a non-positive duration, a cue outside the
 // speech, an envelope of the wrong length or with negative / non-finite values, an option out
