@@ -3,10 +3,13 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <utility>
 
 #include "orate/core/error.hpp"
@@ -48,6 +51,7 @@ void check_options(const RetrievalOptions& o) {
   check_option("retrieval", "beat_weight", o.beat_weight, 0.0, 1.0);
   check_option("retrieval", "level_weight", o.level_weight, 0.0, 1.0);
   check_option("retrieval", "still_weight", o.still_weight, 0.0, 1.0);
+  check_option("retrieval", "repeat_seconds", o.repeat_seconds, 0.0, 60.0);
   check_option("retrieval", "max_stroke_shift_seconds", o.max_stroke_shift_seconds, 0.0, 0.5);
   check_option("retrieval", "beat_sigma_seconds", o.beat_sigma_seconds, 0.0, 1.0, true);
   check_option("retrieval", "min_pause_seconds", o.min_pause_seconds, 0.0, 10.0);
@@ -231,6 +235,23 @@ class Search {
   // The Viterbi search; `continued`: the first slot enters over an edge out of
   // options_.start_node (nullopt when no such path covers the speech).
   std::optional<RetrievalPlan> search(bool continued);
+  // Whether the last node of n's kind on the best path into a slot starting at frame s from node
+  // `from`, in the slots ending within repeat_seconds before s, was of n's gesture variant.
+  bool repeats_variant(int n, int s, int from, const std::vector<int>& best_length,
+                       const std::vector<int>& enter_from) const {
+    if (!(options_.repeat_seconds > 0.0) || !db_.nodes[u(n)].kind) return false;
+    const int window = static_cast<int>(std::lround(options_.repeat_seconds * fps_));
+    const auto at = [this](int frame, int node) { return u(frame) * u(node_count_) + u(node); };
+    int end = s, node = from;
+    while (node >= 0 && end > 0 && s - end <= window) {
+      if (db_.nodes[u(node)].kind == db_.nodes[u(n)].kind) return variant_[u(node)] == variant_[u(n)];
+      const int start = end - best_length[at(end, node)];
+      if (start <= 0) break;
+      node = enter_from[at(start, node)];
+      end = start;
+    }
+    return false;
+  }
   SlotCost slot_cost(int node, int start, int length);
   double weighted(const SlotCost& c, int start, int length) const {
     // Rhythm cost per second of slot, so that long nodes gain nothing by covering more time.
@@ -261,6 +282,7 @@ class Search {
   bool has_onsets_ = false;
   std::vector<std::vector<double>> node_peaks_;  // per node: strength peak frames (node-local)
   std::vector<double> idle_cost_;
+  std::vector<int> variant_;  // per node: its gesture (gesture_variant of its take), as an id
   std::vector<std::array<double, kBins>> node_levels_;  // per node: strength bins / nodes' mean
   double envelope_level_ = 1.0;            // mean envelope over the speech's sounding frames
   std::vector<Cue> cues_;  // sorted by time
@@ -362,6 +384,14 @@ void Search::prepare_onsets(const std::vector<double>& onsets) {
 }
 
 void Search::prepare_nodes() {
+  std::vector<std::string> names;
+  variant_.resize(u(node_count_));
+  for (int n = 0; n < node_count_; ++n) {
+    const std::string name = gesture_variant(db_.takes[u(db_.nodes[u(n)].take)].source);
+    const auto it = std::find(names.begin(), names.end(), name);
+    variant_[u(n)] = static_cast<int>(it - names.begin());
+    if (it == names.end()) names.push_back(name);
+  }
   node_peaks_.resize(u(node_count_));
   const int half = std::max(1, static_cast<int>(std::lround(kPeakHalfWindowSeconds * fps_)));
   const int smooth = static_cast<int>(std::lround(kPeakSmoothingSeconds * fps_ / 2));
@@ -631,7 +661,10 @@ std::optional<RetrievalPlan> Search::search(bool continued) {
       for (const int length : lengths_[u(n)])
         for (int lead = 0; lead <= leads && lead < length; ++lead) {
           const int start = s - lead;
-          double c = enter[u(n)] + weighted(slot_cost(n, start, length), start, length);
+          SlotCost cost = slot_cost(n, start, length);
+          if (cost.cue && s > 0 && repeats_variant(n, s, enter_from[at(s, n)], best_length, enter_from))
+            cost.semantic += kRepeatedVariantCost;
+          double c = enter[u(n)] + weighted(cost, start, length);
           if (noisy) c -= options_.temperature * gumbel(table, seed_hash, n, start, length);
           const std::size_t slot = at(start + length, n);
           if (static_cast<float>(c) < best[slot]) {
@@ -772,6 +805,20 @@ double moving_strength(const MotionDatabase& db) {
       ++count;
     }
   return count > 0 ? sum / static_cast<double>(count) : 0.0;
+}
+
+std::string gesture_variant(std::string_view source) {
+  std::string_view stem = source;
+  if (const auto slash = stem.find_last_of('/'); slash != std::string_view::npos) stem.remove_prefix(slash + 1);
+  if (const auto dot = stem.find_last_of('.'); dot != std::string_view::npos && dot > 0) stem = stem.substr(0, dot);
+  std::size_t digits = 0;
+  while (digits < stem.size() && std::isdigit(static_cast<unsigned char>(stem[stem.size() - 1 - digits]))) ++digits;
+  if (digits > 0 && digits + 1 < stem.size() && stem[stem.size() - 1 - digits] == '_')
+    stem.remove_suffix(digits + 1);
+  constexpr std::string_view kBrisk = "_brisk";
+  if (stem.size() > kBrisk.size() && stem.substr(stem.size() - kBrisk.size()) == kBrisk)
+    stem.remove_suffix(kBrisk.size());
+  return std::string(stem);
 }
 
 double silent_slot_cost(double mean_strength, double average, double moving) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "body_test_support.hpp"
@@ -421,6 +422,68 @@ TEST(RetrievalStillness, SpeechGetsMotionNotAStandingPose) {
   RetrievalOptions bad;
   bad.still_weight = 1.5;
   EXPECT_THAT(test::error_of([&] { retrieve_motion(db, input, bad); }), HasSubstr("still_weight"));
+}
+
+TEST(RetrievalVariety, GestureVariantIsTheTakeWithoutItsNumber) {
+  EXPECT_EQ(gesture_variant("you_point_2.bvh"), "you_point");
+  EXPECT_EQ(gesture_variant("sub/you_point_brisk_1.bvh"), "you_point");
+  EXPECT_EQ(gesture_variant("dataset-1_bow_active_001.bvh"), "dataset-1_bow_active");
+  EXPECT_EQ(gesture_variant("067_Speech_2_x_1_0.bvh"), "067_Speech_2_x_1");
+  EXPECT_EQ(gesture_variant("take.bvh"), "take");
+  EXPECT_EQ(gesture_variant("_7.bvh"), "_7");
+  EXPECT_EQ(gesture_variant("12"), "12");
+}
+
+TEST(RetrievalVariety, AKindRepeatedSoonTakesAnotherGesture) {
+  // Two gestures of one kind (a wave and a bow, two takes of each; the bow's swing starts
+  // mid-way) and beats; the kind asked for every 2.5 s: each performance of it differs from the
+  // one before, where without the repeat cost the search's favourite does for all.
+  const fs::path dir = orate::test::temp_dir("body_retrieval_variety") / "takes";
+  fs::create_directories(dir);
+  const std::string segment =
+      R"({"format": "orate-motion-annotation", "version": 1,
+          "segments": [{"kind": "thanks", "start": 0.4, "end": 2.0, "stroke": 1.2}]})";
+  for (const char* take : {"wave_1", "wave_2", "bow_1", "bow_2"}) {
+    const bool wave = std::string(take).starts_with("wave");
+    motion::write_bvh(dir / (std::string(take) + ".bvh"),
+                      test::make_gesture_clip(2.4, wave ? 1.0 : 1.4, wave ? 0.0 : 0.6));
+    test::write_text(dir / (std::string(take) + ".json"), segment);
+  }
+  motion::write_bvh(dir / "beats.bvh", test::make_gesture_clip(10.0, 1.2));
+  BuildOptions build;
+  build.graph.sigma = 0.03;
+  build.graph.connect_components = true;
+  const MotionDatabase db = build_motion_database(dir, build);
+  RetrievalInput input;
+  input.duration_seconds = 12.0;
+  input.onset_envelope = test::pulse_envelope(input.duration_seconds, db.frame_rate, 2.5);
+  for (double t = 1.5; t < 11.0; t += 2.5) input.cues.push_back({text::SemanticKind::thanks, t});
+  const auto performed = [&](const RetrievalOptions& options) {
+    std::vector<std::string> variants;
+    for (const PlannedNode& p : retrieve_motion(db, input, options).nodes)
+      if (p.cue) variants.push_back(gesture_variant(db.takes[static_cast<std::size_t>(db.nodes[static_cast<std::size_t>(p.node)].take)].source));
+    return variants;
+  };
+  int repeated = 0;
+  for (std::uint64_t seed = 0; seed < 4; ++seed) {
+    RetrievalOptions options;
+    options.seed = seed;
+    const std::vector<std::string> varied = performed(options);
+    options.repeat_seconds = 0.0;
+    const std::vector<std::string> plain = performed(options);
+    std::string line, without;
+    for (const auto& v : varied) line += " " + v;
+    for (const auto& v : plain) without += " " + v;
+    std::printf("seed %llu:%s (without the repeat cost:%s)\n", static_cast<unsigned long long>(seed),
+                line.c_str(), without.c_str());
+    ASSERT_EQ(varied.size(), input.cues.size());
+    for (std::size_t i = 1; i < varied.size(); ++i) EXPECT_NE(varied[i], varied[i - 1]) << seed;
+    repeated += std::adjacent_find(plain.begin(), plain.end()) != plain.end();
+  }
+  EXPECT_GT(repeated, 0);  // the case asks for the cost: without it a gesture repeats
+  RetrievalOptions bad;
+  bad.repeat_seconds = -1.0;
+  EXPECT_THAT(test::error_of([&] { retrieve_motion(db, input, bad); }), HasSubstr("repeat_seconds"));
 }
 
 TEST_F(Retrieval, BadInputsAreClearErrors) {

@@ -45,6 +45,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "orate/body/motion_database.hpp"
@@ -63,6 +65,9 @@ inline constexpr double kLevelScale = 1.5;
 inline constexpr double kMissedCueCost = 10.0;
 // C_s of a semantic node in a slot with no cue of its kind (a gesture nobody asked for).
 inline constexpr double kUnrequestedGestureCost = 2.0;
+// C_s added to a semantic node repeating the variant of the last gesture of its kind, played
+// within repeat_seconds: three strokes a tolerance off, less than a missed cue.
+inline constexpr double kRepeatedVariantCost = 3.0;
 // Cost per fully trimmed slot when the last node runs past the speech's end (prorated).
 inline constexpr double kOverrunCost = 1.0;
 // A slot is silent when its envelope's mean is below this fraction of the whole envelope's mean.
@@ -137,6 +142,11 @@ struct RetrievalOptions {
   // bins where the envelope is above the silence level, the share in which the node stands
   // (its strength under 0.15 of the database's strength while moving); [0, 1]. Default 0.5.
   double still_weight = 0.5;
+  // A semantic gesture of the same variant (gesture_variant) as the last gesture of its kind on
+  // the best path into its slot, when that one played within this many seconds before, costs
+  // kRepeatedVariantCost more: a kind repeated soon takes another of the database's gestures for
+  // it where it has one; [0, 60] (0: off). Default 10.
+  double repeat_seconds = 10.0;
   // Width of the stroke-alignment kernel exp(-d^2 / 2 sigma^2), d the distance of a stroke to
   // the nearest onset; (0, 1] s. Default 0.1.
   double beat_sigma_seconds = 0.1;
@@ -214,6 +224,12 @@ struct RetrievalPlan {
   // calms the motion there.
   std::vector<Pause> pauses;
 };
+
+// Which gesture a take performs, from its source path: the file's stem without a trailing
+// "_<digits>" (the take's number) and then a trailing "_brisk" (the library's quick form), so
+// "you_point_2.bvh", "you_point_brisk_1.bvh" and "sub/you_point_1.bvh" are all "you_point" and
+// mocap takes numbered "bow_001.bvh", "bow_002.bvh" one gesture "bow".
+std::string gesture_variant(std::string_view source);
 
 // The strength of the database's motion while it moves: the mean over its nodes' frames above
 // kStillStrengthFraction of the 95th-percentile frame (leg lengths per second; 0 for a database
