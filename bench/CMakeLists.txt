@@ -58,6 +58,14 @@ target_link_libraries(eval_body PRIVATE orate::pipeline)
 target_compile_definitions(eval_body PRIVATE ORATE_DATA_DIR="${ORATE_DATA_DIR}"
                                              ORATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 orate_apply_warnings(eval_body)
+# The bench measures what the CLI makes (issue 18, item 7): eval_body and orate animate plan the
+# same motion for one text and seed (registered here, where eval_body is defined).
+if(ORATE_BUILD_TESTS)
+  add_test(NAME cli_bench_agreement
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/test_bench_agreement.sh $<TARGET_FILE:orate>
+            $<TARGET_FILE:eval_body> ${PROJECT_BINARY_DIR}/tests/cli/work-agreement)
+  set_tests_properties(cli_bench_agreement PROPERTIES LABELS "integration" TIMEOUT 600)
+endif()
 
 # The learned lip model on FACEGOOD by cross-validation (trains, so it links libtorch).
 #   build/bench/eval_lip_facegood [--validate] [--steps N] [--fold K] [--speeds F,F|none] ...

@@ -9,7 +9,11 @@
 //   build/bench/eval_body [--data DIR] [--seeds 3] [--lambda-r 1] [--temperature 0.1]
 //   build/bench/eval_body --builtin [--seeds 6]   (coverage with the built-in gesture library:
 //       issue 4's sentences and issue 8's acceptance paragraph, bench/eval_body_paragraph.txt)
-//   ... --tags   (per tag of seed 0, on stderr: covered or missed, and what played at its stroke)
+//   ... --tags   (per tag of the first seed, on stderr: covered or missed, and what played at its
+//   stroke); --first-seed K: seeds K.. instead of 0..
+//   build/bench/eval_body --builtin --text T [--first-seed K --seeds 1] [--plan-out F]: one text,
+//       and the last seed's plan JSON in F, as `orate animate --seed K` writes it in its "body"
+//       (tests/cli/test_bench_agreement.sh checks that the two agree)
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -48,7 +52,10 @@ struct Settings {
   fs::path data = ORATE_DATA_DIR;
   fs::path annotations = fs::path(ORATE_SOURCE_DIR) / "tests/data/motion-db/bandai.annotations.json";
   int seeds = 3;
-  bool tags = false;  // print each tag's hit or miss (seed 0)
+  int first_seed = 0;  // seeds first_seed .. first_seed + seeds - 1
+  bool tags = false;  // print each tag's hit or miss (the first seed)
+  std::string text;       // --builtin: this text alone
+  fs::path plan_out;      // --builtin --text: the last seed's plan JSON, as orate animate writes it
   fs::path paragraph = fs::path(ORATE_SOURCE_DIR) / "bench/eval_body_paragraph.txt";
   body::RetrievalOptions retrieval;
   body::SynthesisOptions synthesis;
@@ -147,7 +154,7 @@ pipeline::BodyEvalReport evaluate(const body::MotionDatabase& db, const motion::
   pipeline::BodyEvalInput input;
   input.motion = clip;
   input.speech = speech;
-  input.plan = pipeline::BodyPlanSummary{body::join_times(db, plan), {}, 0, {}, {}};
+  input.plan = pipeline::BodyPlanSummary{body::join_times(db, plan), {}, 0, 0, {}, {}};
   if (other) input.other = *other;
   return pipeline::evaluate_body(input);
 }
@@ -280,12 +287,15 @@ void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
     const auto analysis = pipeline::analyze(request);
     if (settings.tags) std::fprintf(stderr, "%s\n", sentence.c_str());
     std::string kinds, per_seed;
-    for (int seed = 0; seed < settings.seeds; ++seed) {
+    for (int seed = settings.first_seed; seed < settings.first_seed + settings.seeds; ++seed) {
+      const bool first = seed == settings.first_seed;
       pipeline::BodyOptions options;
       options.retrieval = settings.retrieval;
       options.synthesis = settings.synthesis;
       options.retrieval.seed = static_cast<std::uint64_t>(seed);
       const auto performance = pipeline::animate_body(analysis, db, options);
+      if (!settings.plan_out.empty() && seed == settings.first_seed + settings.seeds - 1)
+        write_text_file(settings.plan_out, pipeline::plan_json(performance, analysis).dump(2) + "\n");
       std::vector<body::SemanticCue> wanted;
       std::vector<std::size_t> wanted_cues;  // their indices in performance.cues
       for (std::size_t c = 0; c < performance.cues.size(); ++c) {
@@ -293,16 +303,16 @@ void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
         if (cue.kind != text::SemanticKind::clip && present[static_cast<std::size_t>(cue.kind)]) {
           wanted.push_back(cue);
           wanted_cues.push_back(c);
-        } else if (seed == 0) {
+        } else if (first) {
           ++other_tags;
         }
       }
       const auto result = body::semantic_coverage(wanted, body::performed_gestures(db, performance.plan));
-      if (settings.tags && seed == 0) print_tags(analysis, performance, wanted_cues, result);
+      if (settings.tags && first) print_tags(analysis, performance, wanted_cues, result);
       tags += result.tags;
       covered += result.covered;
       per_seed += fmt::format("{}{}/{}", per_seed.empty() ? "" : " ", result.covered, result.tags);
-      if (seed == 0)
+      if (first)
         for (const auto& cue : wanted) kinds += fmt::format("{}{}", kinds.empty() ? "" : " ", text::to_string(cue.kind));
     }
     std::printf("| %s | %s | %s |\n", sentence.c_str(), kinds.c_str(), per_seed.c_str());
@@ -322,6 +332,9 @@ int main(int argc, char** argv) {
     const bool has_value = i + 1 < argc;
     if (arg == "--data" && has_value) settings.data = argv[++i];
     else if (arg == "--seeds" && has_value) settings.seeds = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--first-seed" && has_value) settings.first_seed = std::max(0, std::atoi(argv[++i]));
+    else if (arg == "--text" && has_value) settings.text = argv[++i];
+    else if (arg == "--plan-out" && has_value) settings.plan_out = argv[++i];
     else if (arg == "--lambda-r" && has_value) settings.retrieval.lambda_r = std::atof(argv[++i]);
     else if (arg == "--lambda-s" && has_value) settings.retrieval.lambda_s = std::atof(argv[++i]);
     else if (arg == "--lambda-t" && has_value) settings.retrieval.lambda_t = std::atof(argv[++i]);
@@ -346,7 +359,8 @@ int main(int argc, char** argv) {
                            "[--stroke-shift S] [--blend S] [--calm-seconds S] "
                            "[--pause-ramp S] [--min-pause S] [--contact-speed X] "
                            "[--contact-height X] [--min-node S] [--max-node S] "
-                           "[--temperature X] [--builtin [--paragraph FILE]] [--tags]\n");
+                           "[--temperature X] [--first-seed K] "
+                           "[--builtin [--paragraph FILE | --text T [--plan-out F]]] [--tags]\n");
       return 2;
     }
   }
@@ -356,6 +370,10 @@ int main(int argc, char** argv) {
       // The built-in gesture library's database: semantic coverage only (its rhythm on the ZEGGS
       // speech is measured with orate animate + eval body, docs/benchmarks.md).
       const auto& db = pipeline::default_motion_database();
+      if (!settings.text.empty()) {
+        semantic_coverage(settings, db, {settings.text}, "the text given", "built-in gestures");
+        return 0;
+      }
       semantic_coverage(settings, db, kSpacedSentences, "spaced sentences", "built-in gestures");
       semantic_coverage(settings, db, kCrowdedSentences, "crowded sentences", "built-in gestures");
       // Issue 8's acceptance: a paragraph dense with semantic words of many kinds, read as one.
