@@ -521,12 +521,12 @@ SlotCost Search::slot_cost(int node, int start, int length) {
     }
   }
   if (n.kind && !matched) cost.semantic += kUnrequestedGestureCost;
-  // A slot holding a cue of a kind the database has is judged by the gesture alone; one holding
-  // only fallback cues (kinds the database lacks, performed as beats) by its rhythm as well:
-  // otherwise any node placing a strength peak on the word, the stillest included, would cost
-  // nothing there, and a database without semantic gestures would stand still through speech
-  // whose words it has no gesture for.
-  if (std::any_of(first, last, [](const Cue& c) { return c.kind.has_value(); })) return cost;
+  // Every slot pays its rhythm as well, one holding cues too (issue 18): judged by the gesture
+  // alone, the search played any gesture of the kind however it fitted the speech, and on a mocap
+  // database whose semantic takes are long, speech with keywords lost its rhythm (the ZEGGS
+  // halves through the facade: strokes z 1.6 against 3.2 with it). In a slot holding cues the
+  // stroke stays anchored on its cue, not on the nearest onset.
+  const bool cued = std::any_of(first, last, [](const Cue& c) { return c.kind.has_value(); });
 
   // Rhythm: the envelope's bins over this slot, shared by every node with this slot length.
   if (envelope_stamp_[u(length)] != start) {
@@ -578,7 +578,7 @@ SlotCost Search::slot_cost(int node, int start, int length) {
     const std::vector<double>& peaks = node_peaks_[u(node)];
     double aligned = 0.0;
     const double scale = static_cast<double>(length) / n.frame_count();
-    if (options_.max_stroke_shift_seconds > 0.0) {
+    if (options_.max_stroke_shift_seconds > 0.0 && !cued) {
       const double uniform = start + n.stroke_frame * scale;
       const double anchor = anchored_stroke(n, start, length, nearest_onset(uniform));
       if (anchor != uniform) cost.anchor = anchor;

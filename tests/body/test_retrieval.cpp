@@ -192,15 +192,12 @@ TEST_F(Retrieval, MissingKindFallsBackToABeatGesture) {
   }
   EXPECT_TRUE(stop_cue_served);
   EXPECT_TRUE(thanks_served);
-  // The beat slot carrying the fallback cue is still judged by its rhythm (issue 18: a database
-  // without the words' gestures stood still through the speech, any node placing a peak on the
-  // word costing nothing), while the gesture's slot is judged by the gesture alone.
+  // Both slots, the beat's carrying the fallback cue and the gesture's, are judged by their
+  // rhythm too (issue 18: a database without the words' gestures stood still through the
+  // speech, any node placing a peak on the word costing nothing).
   for (const PlannedNode& p : plan.nodes) {
-    if (p.cue == std::optional<std::size_t>(0)) {
-      EXPECT_GT(p.rhythm_cost, 0.0);
-    }
-    if (p.cue == std::optional<std::size_t>(1)) {
-      EXPECT_EQ(p.rhythm_cost, 0.0);
+    if (p.cue) {
+      EXPECT_GT(p.rhythm_cost, 0.0) << "cue " << *p.cue;
     }
   }
 }

@@ -24,7 +24,8 @@
 // stroke's mismatch in units of stroke_tolerance_seconds, or kMissedCueCost when further off than
 // that tolerance; a cue the slot's node does not perform costs kMissedCueCost, except a fallback
 // cue in a semantic node's slot, which costs nothing) and
-// lambda_r * C_r * slot seconds otherwise (also added to a slot holding only fallback cues). C_r in [0, 1] mixes three terms, over the node's
+// lambda_r * C_r * slot seconds, added to every slot (a slot holding cues keeps its stroke
+// anchored on its cue). C_r in [0, 1] mixes these terms, over the node's
 // motion-strength curve and the envelope, both resampled to kRhythmBins bins over the slot:
 // shape (1 - correlation) / 2; level, the RMS difference of the node's curve relative to the
 // database's moving strength (the mean over its frames above a tenth of the 95th percentile) and
