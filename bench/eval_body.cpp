@@ -1,7 +1,8 @@
 // Body acceptance figures (issue 4), printed as Markdown tables:
 // 1. Rhythm on the ZEGGS take, half against half: the database is built from one half of the take
-//    plus the Bandai gestures, motion is retrieved for the audio of the other half (speech only,
-//    no text), both ways round. Reported beside the real mocap of that half on the same audio (the
+//    plus the Bandai gestures, motion is made for the audio of the other half (speech only, no
+//    text: recognised, as orate animate --audio does, through pipeline::analyze and
+//    pipeline::animate_body with their defaults), both ways round. Reported beside the real mocap of that half on the same audio (the
 //    human reference), a random walk through the same graph, and the synthesised motion played
 //    against the audio reversed in time. Also roughness, foot skating and diversity (two seeds).
 // 2. Semantic coverage on sentences whose gesture kinds the ZEGGS + Bandai database has.
@@ -185,7 +186,12 @@ void rhythm_half_against_half(const Settings& settings) {
     const double t0 = test_first / take.frame_rate, t1 = test_end / take.frame_rate;
     const auto audio = cut(speech, t0, t1);
     const double duration = audio.duration();
-    const auto features = audio::extract_features(audio);
+    // The speech alone through the facade orate animate --audio calls: recognition, its cues,
+    // the first word's lead, the envelope and onsets, retrieval and synthesis with their defaults.
+    pipeline::AnalyzeRequest request;
+    request.audio = audio;
+    const pipeline::Analysis analysis = pipeline::analyze(request);
+    const auto& features = analysis.features;
     const auto rhythm = pipeline::speech_rhythm(features, duration);
     auto reversed_audio = audio;
     std::reverse(reversed_audio.samples.begin(), reversed_audio.samples.end());
@@ -196,17 +202,16 @@ void rhythm_half_against_half(const Settings& settings) {
     human.speech = rhythm;
     rows[0].reports.push_back(pipeline::evaluate_body(human));
 
-    body::RetrievalInput input;
-    input.duration_seconds = duration;
-    input.onset_envelope = pipeline::speech_envelope(features, db.frame_rate, duration);
-    input.onsets = rhythm.onsets;
     std::vector<motion::Clip> clips;
     std::vector<body::RetrievalPlan> plans;
-    for (int seed = 0; seed < settings.seeds; ++seed) {
-      body::RetrievalOptions options = settings.retrieval;
-      options.seed = static_cast<std::uint64_t>(seed);
-      plans.push_back(body::retrieve_motion(db, input, options));
-      clips.push_back(body::synthesize_motion(db, plans.back(), settings.synthesis));
+    for (int seed = settings.first_seed; seed < settings.first_seed + settings.seeds; ++seed) {
+      pipeline::BodyOptions options;
+      options.retrieval = settings.retrieval;
+      options.synthesis = settings.synthesis;
+      options.retrieval.seed = static_cast<std::uint64_t>(seed);
+      pipeline::BodyPerformance performance = pipeline::animate_body(analysis, db, options);
+      plans.push_back(std::move(performance.plan));
+      clips.push_back(std::move(performance.clip));
     }
     for (int seed = 0; seed < settings.seeds; ++seed) {
       const auto s = static_cast<std::size_t>(seed);
