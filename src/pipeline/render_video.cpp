@@ -18,13 +18,36 @@ namespace orate::pipeline {
 std::vector<render::Camera> shot_cameras(const avatar::Avatar& avatar,
                                          const avatar::AvatarAnimation& animation,
                                          const render::RenderOptions& options) {
-  const render::Camera shot = render::frame_shot(
-      avatar, options.shot, static_cast<double>(options.width) / options.height);
+  // The hands and their fingertips through the whole animation: the shot is framed to hold them
+  // (render::frame_shot's reach), so a raised hand stays in frame on any avatar.
+  struct Reached {
+    int node;
+    bool finger;  // a distal finger bone: its tip counts too
+  };
+  std::vector<Reached> reached;
+  for (const motion::Bone bone :
+       {motion::Bone::left_hand, motion::Bone::right_hand, motion::Bone::left_index_distal,
+        motion::Bone::right_index_distal, motion::Bone::left_middle_distal,
+        motion::Bone::right_middle_distal, motion::Bone::left_little_distal,
+        motion::Bone::right_little_distal})
+    if (const auto node = avatar.humanoid.find(bone)) reached.push_back({*node, motion::is_finger(bone)});
   const int head = avatar.humanoid.require(motion::Bone::head);
-  std::vector<Eigen::Vector3f> heads;
+  std::vector<Eigen::Vector3f> heads, reach;
   heads.reserve(static_cast<std::size_t>(animation.frames));
-  for (int f = 0; f < animation.frames; ++f)
-    heads.push_back(avatar::frame_of(avatar, animation, f).world[static_cast<std::size_t>(head)].translation());
+  for (int f = 0; f < animation.frames; ++f) {
+    const avatar::AvatarFrame frame = avatar::frame_of(avatar, animation, f);
+    heads.push_back(frame.world[static_cast<std::size_t>(head)].translation());
+    for (const Reached& r : reached) {
+      const Eigen::Vector3f at = frame.world[static_cast<std::size_t>(r.node)].translation();
+      reach.push_back(at);
+      // A distal bone's joint is the last knuckle: its tip lies about a bone length on.
+      const int parent = avatar.nodes[static_cast<std::size_t>(r.node)].parent;
+      if (r.finger && parent >= 0)
+        reach.push_back(2.0f * at - frame.world[static_cast<std::size_t>(parent)].translation());
+    }
+  }
+  const render::Camera shot = render::frame_shot(
+      avatar, options.shot, static_cast<double>(options.width) / options.height, reach);
   const Eigen::Vector3f rest = avatar.rest_world_transforms()[static_cast<std::size_t>(head)].translation();
   std::vector<render::Camera> out;
   for (const Eigen::Vector3f& offset : render::follow_head(heads, rest, animation.fps, options.shot))

@@ -8,6 +8,7 @@
 #include "orate/core/error.hpp"
 #include "orate/core/numeric.hpp"
 #include "orate/avatar/posing.hpp"
+#include "orate/motion/projection.hpp"
 
 namespace orate::render {
 namespace {
@@ -17,31 +18,6 @@ using Vec3 = Eigen::Vector3f;
 // Vertical field of view of every shot: a portrait lens (about 50 mm on full frame), so the face
 // keeps its proportions and the distance changes with the shot instead.
 constexpr float kFieldOfView = 27.0f * 3.14159265f / 180.0f;
-
-Eigen::Matrix4f look_at(const Vec3& eye, const Vec3& target, const Vec3& up) {
-  const Vec3 f = (target - eye).normalized();
-  const Vec3 s = f.cross(up).normalized();
-  const Vec3 u = s.cross(f);
-  Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
-  view.block<1, 3>(0, 0) = s.transpose();
-  view.block<1, 3>(1, 0) = u.transpose();
-  view.block<1, 3>(2, 0) = -f.transpose();
-  view(0, 3) = -s.dot(eye);
-  view(1, 3) = -u.dot(eye);
-  view(2, 3) = f.dot(eye);
-  return view;
-}
-
-Eigen::Matrix4f perspective(float fov_y, float aspect, float near, float far) {
-  const float f = 1.0f / std::tan(fov_y / 2.0f);
-  Eigen::Matrix4f p = Eigen::Matrix4f::Zero();
-  p(0, 0) = f / aspect;
-  p(1, 1) = f;
-  p(2, 2) = (far + near) / (near - far);
-  p(2, 3) = 2.0f * far * near / (near - far);
-  p(3, 2) = -1.0f;
-  return p;
-}
 
 }  // namespace
 
@@ -92,7 +68,8 @@ std::vector<Eigen::Vector3f> follow_head(std::span<const Eigen::Vector3f> heads,
   return out;
 }
 
-Camera frame_shot(const avatar::Avatar& avatar, Shot shot, double aspect) {
+Camera frame_shot(const avatar::Avatar& avatar, Shot shot, double aspect,
+                  std::span<const Eigen::Vector3f> reach) {
   if (!(aspect > 0.1 && aspect < 10.0)) fail("camera: image aspect {} is out of range", aspect);
   const auto world = avatar.rest_world_transforms();
   const avatar::Bounds bounds = avatar.rest_bounds();
@@ -121,7 +98,6 @@ Camera frame_shot(const avatar::Avatar& avatar, Shot shot, double aspect) {
       min_width = 0.2f * height;
       break;
   }
-  float shown = std::max(shown_top - bottom, min_width / static_cast<float>(aspect));
   // The front of the body within the shot's height (the face for the face shot, the chest for
   // the upper one), from the vertices at rest.
   float front = -std::numeric_limits<float>::infinity();
@@ -132,15 +108,44 @@ Camera frame_shot(const avatar::Avatar& avatar, Shot shot, double aspect) {
       for (const Vec3& p : primitive.positions)
         if (p.y() >= bottom && p.y() <= shown_top) front = std::max(front, p.z());
   if (!std::isfinite(front)) front = bounds.max.z();
-  const Vec3 target(hips.x(), (bottom + shown_top) / 2.0f, front);
-  // Far enough that the front of the body fills the shot's height.
-  const float distance = shown / 2.0f / std::tan(kFieldOfView / 2.0f);
-  Camera camera;
-  camera.position = target + Vec3(0.0f, 0.0f, distance);
-  camera.view = look_at(camera.position, target, Vec3::UnitY());
-  camera.projection = perspective(kFieldOfView, static_cast<float>(aspect),
-                                  std::max(0.02f, distance * 0.05f), distance + 20.0f);
-  camera.floor_height = floor;
+  const auto camera_for = [&](float top_edge, float width) {
+    const float shown = std::max(top_edge - bottom, width / static_cast<float>(aspect));
+    const Vec3 target(hips.x(), bottom + shown / 2.0f, front);
+    // Far enough that the front of the body fills the shot's height.
+    const float distance = shown / 2.0f / std::tan(kFieldOfView / 2.0f);
+    Camera camera;
+    camera.position = target + Vec3(0.0f, 0.0f, distance);
+    camera.view = motion::look_at<float>(camera.position, target, Vec3::UnitY());
+    camera.projection = motion::perspective<float>(kFieldOfView, static_cast<float>(aspect),
+                                    std::max(0.02f, distance * 0.05f), distance + 20.0f);
+    camera.floor_height = floor;
+    return camera;
+  };
+  Camera camera = camera_for(shown_top, min_width);
+  if (shot == Shot::face) return camera;
+  // Framed from the motion's extents: the shot grows upward and sideways (its bottom stays) until
+  // every point of `reach` lies inside with a margin of kReachMargin of the image. A point in
+  // front of the body looks larger than the plane framed, so this goes round a few times.
+  constexpr float kReachMargin = 0.03f;
+  float width = min_width;
+  for (int round = 0; round < 8; ++round) {
+    float over_top = 0.0f, over_side = 0.0f;
+    for (const Vec3& p : reach) {
+      const Eigen::Vector4f clip = camera.view_projection() * p.homogeneous();
+      if (clip.w() <= 1e-6f) continue;
+      over_top = std::max(over_top, clip.y() / clip.w() - (1.0f - 2.0f * kReachMargin));
+      over_side = std::max(over_side, std::abs(clip.x() / clip.w()) - (1.0f - 2.0f * kReachMargin));
+    }
+    if (over_top <= 1e-4f && over_side <= 1e-4f) break;
+    const float shown = std::max(shown_top - bottom, width / static_cast<float>(aspect));
+    // With the bottom fixed, a point's clip y is 2 h / shown - 1 (h its height above the
+    // bottom); sideways clip x is 2 d / width (d its distance from the middle).
+    const float inside = 1.0f - 2.0f * kReachMargin;
+    if (over_top > 1e-4f) shown_top = bottom + shown * (1.0f + over_top / (1.0f + inside)) + 1e-4f;
+    if (over_side > 1e-4f)
+      width = std::max(width, shown * static_cast<float>(aspect)) * (1.0f + over_side / inside) + 1e-4f;
+    camera = camera_for(shown_top, width);
+  }
   return camera;
 }
 

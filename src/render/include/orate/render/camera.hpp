@@ -37,9 +37,12 @@ struct Camera {
 };
 
 // The shot of the avatar at rest (its bounds and humanoid bones: head, hips), for an image of
-// aspect width / height. Throws orate::Error for an avatar without the head and hips bones or an
-// aspect outside (0.1, 10).
-Camera frame_shot(const avatar::Avatar& avatar, Shot shot, double aspect);
+// aspect width / height, grown upward and sideways (the upper and full shots; its bottom stays)
+// so that every world point of `reach` (the hands through a performance: framing from the
+// motion's extents, issue 18) is inside with 3% of the image to spare. Throws orate::Error for
+// an avatar without the head and hips bones or an aspect outside (0.1, 10).
+Camera frame_shot(const avatar::Avatar& avatar, Shot shot, double aspect,
+                  std::span<const Eigen::Vector3f> reach = {});
 
 // Per frame, how far to move the shot's camera: the head's offset from its rest position
 // (`heads`: its world position in each frame), smoothed over about a second without lag and
