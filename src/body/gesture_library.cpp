@@ -63,7 +63,7 @@ HandPose hand_from(const json& object, const std::string& where) {
     fail("{}: wrist '{}' must be three words: height lateral depth (e.g. \"chest near far\")",
          where, wrist);
   hand.wrist.height = token(height_named(height), height, "height",
-                            "low, belly, chest, shoulder, face, high", where);
+                            "low, belly, chest, heart, shoulder, face, high", where);
   hand.wrist.lateral = token(lateral_named(lateral), lateral, "lateral place",
                              "across, centre, near, side, periphery", where);
   hand.wrist.depth = token(depth_named(depth), depth, "depth", "close, near, far", where);
@@ -74,8 +74,28 @@ HandPose hand_from(const json& object, const std::string& where) {
                      "relaxed, open, spread, fist, point, two, three, four, thumbs_up, chop", where);
   if (object.contains("towards")) {
     const std::string towards = string_field(object, "towards", where);
-    hand.towards = token(towards_named(towards), towards, "direction",
-                         "natural, out, in, up, down, forward, back", where);
+    std::istringstream directions(towards);
+    std::string first, second, third;
+    directions >> first >> second >> third;
+    if (first.empty() || !third.empty())
+      fail("{}: towards '{}' must be one direction or two (e.g. \"forward in\")", where, towards);
+    const auto direction = [&](const std::string& name) {
+      return token(towards_named(name), name, "direction", "natural, out, in, up, down, forward, back",
+                   where);
+    };
+    hand.towards = direction(first);
+    if (!second.empty()) {
+      hand.towards_also = direction(second);
+      const auto opposite = [](Towards a, Towards b) {
+        const auto pair = [&](Towards x, Towards y) { return (a == x && b == y) || (a == y && b == x); };
+        return pair(Towards::out, Towards::in) || pair(Towards::up, Towards::down) ||
+               pair(Towards::forward, Towards::back);
+      };
+      if (hand.towards == Towards::natural || hand.towards_also == Towards::natural ||
+          hand.towards == hand.towards_also || opposite(hand.towards, hand.towards_also))
+        fail("{}: towards '{}' needs two different directions, neither natural nor opposite",
+             where, towards);
+    }
   }
   return hand;
 }

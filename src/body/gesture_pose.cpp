@@ -23,7 +23,7 @@ std::optional<E> named(std::string_view name, const std::array<const char*, N>& 
   return std::nullopt;
 }
 
-constexpr std::array<const char*, 6> kHeights = {"low", "belly", "chest", "shoulder", "face", "high"};
+constexpr std::array<const char*, 7> kHeights = {"low", "belly", "chest", "heart", "shoulder", "face", "high"};
 constexpr std::array<const char*, 5> kLaterals = {"across", "centre", "near", "side", "periphery"};
 constexpr std::array<const char*, 3> kDepths = {"close", "near", "far"};
 constexpr std::array<const char*, 6> kPalms = {"down", "up", "forward", "inward", "body", "outward"};
@@ -148,9 +148,10 @@ GestureSpace::GestureSpace(const motion::Skeleton& skeleton, const motion::BoneM
   heights_[0] = hips.y();
   heights_[1] = hips.y() + 0.45 * (chest.y() - hips.y());
   heights_[2] = chest.y();
-  heights_[3] = shoulder.y();
-  heights_[4] = head.y() + 0.1 * arm_length_;
-  heights_[5] = head.y() + 0.4 * arm_length_;
+  heights_[3] = (chest.y() + shoulder.y()) / 2.0;  // the middle of the sternum: a hand on the heart
+  heights_[4] = shoulder.y();
+  heights_[5] = head.y() + 0.1 * arm_length_;
+  heights_[6] = head.y() + 0.4 * arm_length_;
 }
 
 Vec3 GestureSpace::wrist_position(Side side, const WristTarget& target) const {
@@ -170,15 +171,19 @@ HandState hand_state(const GestureSpace& space, Side side, const HandPose& hand)
   auto [palm, fingers] = palm_and_fingers(hand.palm, side);
   if (hand.towards != Towards::natural) {
     const double s = sign(side);
-    switch (hand.towards) {
-      case Towards::out: fingers = Vec3(s, 0.0, 0.15); break;
-      case Towards::in: fingers = Vec3(-s, 0.0, 0.15); break;
-      case Towards::up: fingers = Vec3(0.0, 1.0, 0.1); break;
-      case Towards::down: fingers = Vec3(0.0, -1.0, 0.15); break;
-      case Towards::forward: fingers = Vec3(0.0, 0.0, 1.0); break;
-      case Towards::back: fingers = Vec3(0.0, 0.3, -1.0); break;
-      case Towards::natural: break;
-    }
+    const auto direction = [s](Towards towards) -> Vec3 {
+      switch (towards) {
+        case Towards::out: return Vec3(s, 0.0, 0.15).normalized();
+        case Towards::in: return Vec3(-s, 0.0, 0.15).normalized();
+        case Towards::up: return Vec3(0.0, 1.0, 0.1).normalized();
+        case Towards::down: return Vec3(0.0, -1.0, 0.15).normalized();
+        case Towards::forward: return Vec3::UnitZ();
+        case Towards::back: return Vec3(0.0, 0.3, -1.0).normalized();
+        case Towards::natural: break;
+      }
+      return Vec3::Zero();
+    };
+    fingers = direction(hand.towards) + direction(hand.towards_also);
     fingers.normalize();
     // The palm as near its named way as the fingers allow; if that way is along the fingers,
     // the palm faces down, or the listener for fingers that point up or down.

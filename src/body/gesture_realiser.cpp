@@ -91,6 +91,7 @@ std::vector<Key<HandState>> hand_keys(const GestureSpace& space, Side side, cons
                                       const std::vector<double>& ends, double amplitude,
                                       std::mt19937_64& random, bool vary) {
   const HandState rest_state = hand_state(space, side, rest);
+  const Vec3 centre = space.wrist_position(side, {Height::belly, Lateral::near, Depth::near});
   std::vector<Key<HandState>> keys{{0.0, rest_state}, {start, rest_state}};
   std::normal_distribution<double> jitter(0.0, vary ? 0.02 : 0.0);
   std::normal_distribution<double> drift(0.0, kHoldDriftMetres);
@@ -102,7 +103,14 @@ std::vector<Key<HandState>> hand_keys(const GestureSpace& space, Side side, cons
     HandState state;
     if (pose) {
       state = hand_state(space, side, *pose);
-      state.wrist = rest_state.wrist + amplitude * (state.wrist - rest_state.wrist) +
+      // The amplitude scales the key about the gesture space's centre, in front of the belly,
+      // not about rest: scaled towards the hanging hand, a smaller point or offer lowered the
+      // wrist until the forearm pointed at the camera (issue 18: the brisk "you" and "forward"
+      // did not read from the front). A hand close to the body (on the chest for "self", palms
+      // together for "thanks", beside the shoulder for "backward") goes to its place whatever
+      // the amplitude.
+      const bool on_body = pose->wrist.depth == Depth::close;
+      state.wrist = centre + (on_body ? 1.0 : amplitude) * (state.wrist - centre) +
                     Vec3(jitter(random), jitter(random), jitter(random));
     } else if (phase.kind == PhaseKind::retraction) {
       state = rest_state;

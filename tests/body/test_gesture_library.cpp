@@ -178,11 +178,12 @@ TEST(Realise, BriskFormIsQuickerAndSmaller) {
   EXPECT_NEAR(brisk.start, 0.3, 1e-9);
   EXPECT_NEAR(brisk.stroke, 0.3 + 0.6 * 0.55, 1e-9);
   EXPECT_NEAR(brisk.end, 0.3 + 0.6 * 1.05 + 0.35 * 0.4, 1e-9);
-  // At the hold's end the wrist lies 0.8 as far from rest.
-  const Vec3 rest = rig.space.wrist_position(Side::right, lib.rest_right.wrist);
+  // At the hold's end the wrist lies 0.8 as far from the gesture space's centre (in front of
+  // the belly).
+  const Vec3 centre = rig.space.wrist_position(Side::right, {Height::belly, Lateral::near, Depth::near});
   const auto held = [&](const RealisedGesture& take, double hold_end) {
     const int frame = static_cast<int>(std::lround(hold_end * take.clip.frame_rate));
-    return (rig.at(take.clip, frame, Bone::right_hand) - rest).norm();
+    return (rig.at(take.clip, frame, Bone::right_hand) - centre).norm();
   };
   EXPECT_NEAR(held(brisk, 0.3 + 0.6 * 0.55 + 0.35 * 0.4) / held(normal, 1.25), 0.8, 0.02);
   EXPECT_NE(test::error_of([&] { realise(rig.space, library(), lib.gestures[0], quick); })

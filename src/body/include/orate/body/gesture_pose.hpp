@@ -22,8 +22,9 @@ namespace orate::body {
 
 enum class Side { left, right };
 
-// Wrist heights, from the hips to above the head.
-enum class Height { low, belly, chest, shoulder, face, high };
+// Wrist heights, from the hips to above the head (heart: halfway from chest to shoulder, where
+// a hand laid on the chest reads as on it).
+enum class Height { low, belly, chest, heart, shoulder, face, high };
 // Sideways, on the hand's own side: across the midline, at it, halfway to the shoulder, in line
 // with the shoulder, out beyond it.
 enum class Lateral { across, centre, near, side, periphery };
@@ -59,8 +60,10 @@ struct HandPose {
   Palm palm = Palm::inward;
   HandShape shape = HandShape::relaxed;
   // With a direction, the fingers point there and the palm turns as near its named way as that
-  // allows.
+  // allows; with a second one ("forward in"), halfway between the two, so a point at the listener
+  // slants across the body and reads from a camera in front (docs/gestures.md).
   Towards towards = Towards::natural;
+  Towards towards_also = Towards::natural;
 };
 
 // A hand's configuration as numbers, so key poses can be blended over time: where the wrist is,
@@ -106,7 +109,7 @@ class GestureSpace {
   double arm_length_ = 0.0;
   double shoulder_x_ = 0.0;      // the shoulder joint's distance from the midline
   double chest_front_z_ = 0.0;   // z of the chest joint
-  double heights_[6] = {};       // per Height
+  double heights_[7] = {};       // per Height
 };
 
 // The state a key pose asks for, and the blend of two (s in [0, 1]: the wrist and curls
