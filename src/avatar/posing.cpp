@@ -2,6 +2,8 @@
 #include "orate/avatar/posing.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 
 #include "orate/core/error.hpp"
 
@@ -129,6 +131,72 @@ void pose_meshes(const Avatar& avatar, const AvatarFrame& frame, std::vector<Pos
       }
     }
   }
+}
+
+SkinStretch arm_skin_stretch(const Avatar& avatar, const std::vector<PosedMesh>& rest,
+                             const std::vector<PosedMesh>& posed) {
+  // Nodes of the forearms and wrists: the lower arms, the hands, and nodes under a lower arm
+  // that are not under its hand (twist joints); fingers are the hands' humanoid descendants.
+  enum class Part : std::uint8_t { other, arm, finger };
+  std::vector<Part> part(avatar.nodes.size(), Part::other);
+  for (const motion::Bone bone : motion::all_bones())
+    if (const auto node = avatar.humanoid.find(bone); node && motion::is_finger(bone))
+      part[u(*node)] = Part::finger;
+  for (const auto& [lower, hand] : {std::pair{motion::Bone::left_lower_arm, motion::Bone::left_hand},
+                                    std::pair{motion::Bone::right_lower_arm, motion::Bone::right_hand}}) {
+    const auto l = avatar.humanoid.find(lower), h = avatar.humanoid.find(hand);
+    if (!l) continue;
+    part[u(*l)] = Part::arm;
+    if (h) part[u(*h)] = Part::arm;
+    std::vector<int> stack(avatar.nodes[u(*l)].children);
+    while (!stack.empty()) {
+      const int n = stack.back();
+      stack.pop_back();
+      if (h && n == *h) continue;
+      if (part[u(n)] == Part::other) part[u(n)] = Part::arm;
+      for (const int c : avatar.nodes[u(n)].children) stack.push_back(c);
+    }
+  }
+  SkinStretch out;
+  for (std::size_t m = 0; m < avatar.meshes.size() && m < rest.size() && m < posed.size(); ++m) {
+    const Mesh& mesh = avatar.meshes[m];
+    if (mesh.skin < 0) continue;
+    const std::vector<int>& joints = avatar.skins[u(mesh.skin)].joints;
+    for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const Primitive& primitive = mesh.primitives[p];
+      const std::size_t n = primitive.positions.size();
+      if (primitive.joints.size() != n || primitive.weights.size() != n) continue;
+      // Per vertex: bound to the arm, or mostly to a finger.
+      std::vector<std::uint8_t> arm(n, 0), finger(n, 0);
+      for (std::size_t v = 0; v < n; ++v) {
+        float on_finger = 0.0f;
+        for (std::size_t k = 0; k < 4; ++k) {
+          const std::size_t joint = primitive.joints[v][k];
+          if (joint >= joints.size()) continue;
+          const Part of = part[u(joints[joint])];
+          if (of == Part::arm && primitive.weights[v][static_cast<int>(k)] >= 0.1f) arm[v] = 1;
+          if (of == Part::finger) on_finger += primitive.weights[v][static_cast<int>(k)];
+        }
+        finger[v] = on_finger >= 0.5f ? 1 : 0;
+      }
+      const std::vector<Vec3>& at_rest = rest[m].primitives[p].positions;
+      const std::vector<Vec3>& now = posed[m].primitives[p].positions;
+      for (std::size_t t = 0; t + 2 < primitive.indices.size(); t += 3) {
+        const std::array<std::uint32_t, 3> v{primitive.indices[t], primitive.indices[t + 1],
+                                             primitive.indices[t + 2]};
+        if (!(arm[v[0]] || arm[v[1]] || arm[v[2]]) || finger[v[0]] || finger[v[1]] || finger[v[2]])
+          continue;
+        for (int e = 0; e < 3; ++e) {
+          const std::uint32_t a = v[u(e)], b = v[u((e + 1) % 3)];
+          const float before = (at_rest[a] - at_rest[b]).norm();
+          if (before < 1e-6f) continue;
+          const float ratio = (now[a] - now[b]).norm() / before;
+          if (ratio > out.ratio) out = {ratio, static_cast<int>(m), static_cast<int>(p), static_cast<int>(t / 3)};
+        }
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace orate::avatar

@@ -27,6 +27,7 @@
 #include "orate/pipeline/body_eval.hpp"
 #include "orate/pipeline/default_avatar.hpp"
 #include "orate/pipeline/default_motion_database.hpp"
+#include "orate/pipeline/gesture_sheet.hpp"
 #include "orate/pipeline/render_video.hpp"
 #include "orate/render/contact_sheet.hpp"
 #include "orate/render/gl_context.hpp"
@@ -589,6 +590,30 @@ int main(int argc, char** argv) {
   gestures_realise->add_option("--fps", gesture_takes.fps, "frames per second (0, 240]")
       ->capture_default_str();
 
+  // orate gestures sheet [LIBRARY] [--avatar A] [--camera upper] -o sheet.png
+  std::string gesture_sheet_avatar, gesture_sheet_output, gesture_sheet_camera = "upper";
+  render::RenderOptions gesture_sheet_tile;
+  gesture_sheet_tile.width = 480;
+  gesture_sheet_tile.height = 270;
+  int gesture_sheet_columns = 6;
+  auto* gestures_sheet = gestures->add_subcommand(
+      "sheet", "each semantic kind's key frame on an avatar from the default camera, as PNG, and "
+               "whether each gesture reads from it");
+  gestures_sheet->add_option("LIBRARY", gesture_library,
+                             "gesture library (.json); default: the built-in gestures");
+  gestures_sheet->add_option("--avatar", gesture_sheet_avatar, "a .glb, .gltf or .vrm; default: built-in");
+  gestures_sheet->add_option("-o,--output", gesture_sheet_output, "the .png file to write")->required();
+  gestures_sheet->add_option("--camera", gesture_sheet_camera, "shot: upper or full")->capture_default_str();
+  gestures_sheet->add_option("--width", gesture_sheet_tile.width, "tile width in pixels")->capture_default_str();
+  gestures_sheet->add_option("--height", gesture_sheet_tile.height, "tile height in pixels")->capture_default_str();
+  bool gesture_sheet_skin = false;
+  gestures_sheet->add_flag("--skin", gesture_sheet_skin,
+                           "also measure how far the forearms' and wrists' skin stretches through "
+                           "every frame of every gesture (slower)");
+  gestures_sheet->add_option("--columns", gesture_sheet_columns, "tiles a row [1, 24]")
+      ->check(CLI::Range(1, 24))
+      ->capture_default_str();
+
   // orate eval body MOTION.bvh --audio SPEECH [--performance perf.json] [--other other.bvh]
   // orate serve: the live server and browser viewer (docs/protocol.md, docs/web.md)
   server::ServerOptions serve_options;
@@ -690,6 +715,49 @@ int main(int argc, char** argv) {
       if (!quiet)
         std::cout << fmt::format("{} gestures, {} takes in {}\n", library.gestures.size(),
                                  takes.size(), gesture_dir);
+    } else if (gestures_sheet->parsed()) {
+      check_outputs({gesture_sheet_output}, {".png"}, "gestures sheet");
+      const auto shot = render::shot_named(gesture_sheet_camera);
+      if (!shot || *shot == render::Shot::face)
+        fail("gestures sheet: unknown camera '{}' (cameras: upper, full)", gesture_sheet_camera);
+      gesture_sheet_tile.shot = *shot;
+      render::check(gesture_sheet_tile);
+      const body::GestureLibrary library = gesture_library.empty()
+                                               ? pipeline::builtin_gesture_library()
+                                               : body::load_gesture_library(gesture_library);
+      const auto loaded = gesture_sheet_avatar.empty() ? pipeline::load_default_avatar()
+                                                       : avatar::load_avatar(gesture_sheet_avatar);
+      avatar::require_skinned(loaded);
+      const double aspect = static_cast<double>(gesture_sheet_tile.width) / gesture_sheet_tile.height;
+      const auto readings = pipeline::read_gestures(loaded, library, *shot, aspect, true);
+      pipeline::render_gesture_sheet(loaded, library, gesture_sheet_tile, gesture_sheet_columns,
+                                     gesture_sheet_output);
+      if (!quiet) {
+        int reading = 0;
+        for (const pipeline::GestureReading& g : readings) {
+          const body::Readability& r = g.reading;
+          reading += r.failures.empty() ? 1 : 0;
+          std::cout << fmt::format(
+              "{:<10} {:<24} forearm {:>3.0f} deg  finger {:>3.0f} deg  chest {:>5.2f}/{:>4.2f}  "
+              "palm {:>5.2f}  out {:>4.1f}%  {}\n",
+              text::to_string(g.kind), g.gesture + (g.brisk ? " (brisk)" : ""), r.forearm_angle,
+              r.finger_angle, r.chest_height, r.chest_side, r.palm_facing, 100.0 * r.out_of_frame,
+              r.failures.empty() ? "reads" : r.failures.front());
+        }
+        std::cout << fmt::format("{} of {} gestures read from the {} camera; sheet: {}\n", reading,
+                                 readings.size(), gesture_sheet_camera, gesture_sheet_output);
+      }
+      if (gesture_sheet_skin && !quiet) {
+        const auto stretched = pipeline::gesture_skin_stretch(loaded, library, true);
+        int over = 0;
+        for (const pipeline::GestureStretch& g : stretched) over += g.worst.ratio > 1.5f ? 1 : 0;
+        for (std::size_t i = 0; i < stretched.size() && i < 5; ++i)
+          std::cout << fmt::format("skin stretch {:5.2f}  {}{} at {:.2f} s\n", stretched[i].worst.ratio,
+                                   stretched[i].gesture, stretched[i].brisk ? " (brisk)" : "",
+                                   stretched[i].time);
+        std::cout << fmt::format("arm skin: {} of {} takes stretch a triangle past 1.5 times its "
+                                 "rest edge\n", over, stretched.size());
+      }
     } else if (db_info_cmd->parsed()) {
       std::cout << body::describe_motion_database(body::load_motion_database(db_input), db_input);
     } else if (serve->parsed()) {

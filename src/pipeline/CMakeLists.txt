@@ -16,7 +16,7 @@ orate_embed_asset("${PROJECT_SOURCE_DIR}/assets/gestures/library.json" embedded_
                   "${CMAKE_CURRENT_BINARY_DIR}/embedded_gesture_library.cpp")
 
 orate_library(pipeline
-  SOURCES analyze.cpp timeline_json.cpp animate.cpp body.cpp body_eval.cpp lips.cpp avatar_animation.cpp render_video.cpp
+  SOURCES analyze.cpp timeline_json.cpp animate.cpp body.cpp body_eval.cpp lips.cpp avatar_animation.cpp render_video.cpp gesture_sheet.cpp
           default_motion_database.cpp default_avatar.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded_lip_model.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded_gesture_library.cpp

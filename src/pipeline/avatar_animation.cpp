@@ -2,6 +2,10 @@
 #include "orate/pipeline/avatar_animation.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <numbers>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -9,6 +13,7 @@
 #include "orate/core/error.hpp"
 #include "orate/face/eyes.hpp"
 #include "orate/motion/bone_map.hpp"
+#include "orate/motion/quaternion.hpp"
 #include "orate/motion/retarget.hpp"
 
 namespace orate::pipeline {
@@ -125,17 +130,76 @@ void add_eyes(const face::FaceTrack& track, const avatar::Avatar& avatar,
   }
 }
 
+// The share of a hand's twist about the forearm (pronation and supination) that the forearm
+// takes when the avatar has no twist joints.
+constexpr double kForearmTwistShare = 0.5;
+
+bool is_twist_joint(const std::string& name) {
+  std::string lower(name);
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return lower.find("twist") != std::string::npos;
+}
+
+// Spreads each hand's twist about its forearm's axis up the forearm (issue 18: all of it at the
+// wrist, linear blend skinning pinched the sleeve and the wrist into spikes). With twist joints
+// under the lower arm (Ready Player Me / VRM / Character Creator / Unreal `*ForeArmTwist*`,
+// `*LowerArmTwist*`, `lowerarm_twist_01_l`, siblings of the hand), each turns by the twist times
+// its place along the forearm and the forearm and hand keep theirs; without, the forearm turns
+// by kForearmTwistShare of it about its own axis (the wrist stays where it is) and the hand by
+// the rest, so the hand's world orientation is unchanged either way. Returns the twist joints
+// it moved.
+std::vector<int> share_forearm_twist(motion::Clip& clip, const avatar::AvatarSkeleton& rig) {
+  std::vector<int> moved;
+  for (const auto& [lower, hand] : {std::pair{motion::Bone::left_lower_arm, motion::Bone::left_hand},
+                                    std::pair{motion::Bone::right_lower_arm, motion::Bone::right_hand}}) {
+    const auto f = rig.bones.find(lower), h = rig.bones.find(hand);
+    if (!f || !h || rig.skeleton.joint(*h).parent != *f) continue;
+    const motion::Vec3 along = rig.rest.translations[u(*h)];
+    if (along.norm() < 1e-9) continue;
+    const motion::Vec3 axis = along.normalized();
+    struct Twist {
+      int joint;
+      double share;
+    };
+    std::vector<Twist> twists;
+    for (const int c : rig.skeleton.children(*f))
+      if (c != *h && !rig.bones.bone_of(c) && is_twist_joint(rig.skeleton.joint(c).name))
+        twists.push_back({c, std::clamp(rig.rest.translations[u(c)].dot(axis) / along.norm(), 0.0, 1.0)});
+    const motion::Quat rest_hand = rig.rest.rotations[u(*h)];
+    for (motion::Pose& pose : clip.frames) {
+      // The hand's turn from rest in the forearm's frame, and its twist about the forearm.
+      const motion::Quat turn = pose.rotations[u(*h)] * rest_hand.conjugate();
+      const motion::Quat twist = motion::swing_twist(turn, axis).twist;
+      double angle = 2.0 * std::atan2(twist.vec().dot(axis), twist.w());
+      if (angle > std::numbers::pi) angle -= 2.0 * std::numbers::pi;
+      if (angle < -std::numbers::pi) angle += 2.0 * std::numbers::pi;
+      if (twists.empty()) {
+        const motion::Quat share(Eigen::AngleAxisd(kForearmTwistShare * angle, axis));
+        pose.rotations[u(*f)] = (pose.rotations[u(*f)] * share).normalized();
+        pose.rotations[u(*h)] = (share.conjugate() * pose.rotations[u(*h)]).normalized();
+      } else {
+        for (const Twist& t : twists)
+          pose.rotations[u(t.joint)] =
+              (motion::Quat(Eigen::AngleAxisd(t.share * angle, axis)) * pose.rotations[u(t.joint)]).normalized();
+      }
+    }
+    for (const Twist& t : twists) moved.push_back(t.joint);
+  }
+  return moved;
+}
+
 void add_body(const motion::Clip& body, const motion::BoneMap& bones, const avatar::Avatar& avatar,
               avatar::AvatarAnimation& out) {
   const avatar::AvatarSkeleton rig = avatar::avatar_skeleton(avatar);
   motion::RetargetOptions options;
   options.target_reference = rig.rest;
-  const motion::Clip on_avatar =
-      motion::retarget(body, bones, rig.skeleton, rig.bones, options);
+  motion::Clip on_avatar = motion::retarget(body, bones, rig.skeleton, rig.bones, options);
   if (on_avatar.frames.empty()) return;
+  const std::vector<int> twists = share_forearm_twist(on_avatar, rig);
   const int hips = rig.bones.require(motion::Bone::hips);
   for (int j = 0; j < rig.skeleton.size(); ++j) {
-    if (!rig.bones.bone_of(j)) continue;
+    if (!rig.bones.bone_of(j) && std::find(twists.begin(), twists.end(), j) == twists.end()) continue;
     avatar::NodeTrack track;
     track.node = rig.node_of_joint[u(j)];
     // Node translations live in the parent's (possibly scaled) space.
@@ -165,6 +229,15 @@ avatar::AvatarAnimation avatar_animation(const Performance& performance,
     fail("{}: nothing of the performance to put on this avatar (it has no morph targets or eye "
          "bones{})",
          avatar.source, performance.body ? "" : " and there is no body motion: --motion-db");
+  return out;
+}
+
+avatar::AvatarAnimation body_animation(const motion::Clip& body, const motion::BoneMap& bones,
+                                       const avatar::Avatar& avatar) {
+  avatar::AvatarAnimation out;
+  out.fps = body.frame_rate;
+  out.frames = std::max(1, body.frame_count());
+  add_body(body, bones, avatar, out);
   return out;
 }
 

@@ -154,6 +154,7 @@ BodyEvalReport evaluate_body(const BodyEvalInput& input) {
                      [](const KindShare& a, const KindShare& b) { return a.nodes > b.nodes; });
     report.roughness = body::transition_roughness(input.motion, bones, input.plan->joins, input.options);
     report.coverage = body::semantic_coverage(input.plan->tags, input.plan->gestures, input.options);
+    report.readability = body::gesture_readability(input.motion, bones, input.plan->gestures);
     report.fallback_tags = input.plan->fallback_tags;
     report.unstressed_tags = input.plan->unstressed_tags;
   }
@@ -210,6 +211,19 @@ std::string format_report(const BodyEvalReport& r) {
     out += fmt::format("semantic coverage: {:.2f} ({} of {} tags; {} more of kinds the database "
                        "lacks, {} unstressed pronouns left to the rhythm)\n", r.coverage->fraction,
                        r.coverage->covered, r.coverage->tags, r.fallback_tags, r.unstressed_tags);
+  if (!r.readability.empty()) {
+    int gestures = 0, read = 0;
+    std::string kinds, failures;
+    for (const body::KindReadability& k : r.readability) {
+      gestures += k.gestures;
+      read += k.read;
+      kinds += fmt::format("{} {} {}/{}", kinds.empty() ? "" : ",", text::to_string(k.kind), k.read,
+                           k.gestures);
+      for (const std::string& failure : k.failures) failures += fmt::format("  {}\n", failure);
+    }
+    out += fmt::format("readable from the front: {} of {} semantic gestures ({})\n{}", read,
+                       gestures, kinds.substr(1), failures);
+  }
   if (r.diversity)
     out += fmt::format("diversity: {:.2f} cm ({:.3f} leg lengths) mean joint distance\n",
                        r.diversity->mean_distance_cm, r.diversity->mean_distance_leg_lengths);
@@ -287,6 +301,20 @@ nlohmann::ordered_json to_json(const BodyEvalReport& r) {
     j["semantic_coverage"]["tags"] = r.coverage->tags;
     j["semantic_coverage"]["tags_without_gesture_kind"] = r.fallback_tags;
     j["semantic_coverage"]["unstressed_pronouns"] = r.unstressed_tags;
+  }
+  if (!r.readability.empty()) {
+    auto& readable = j["readability"];
+    int gestures = 0, read = 0;
+    for (const body::KindReadability& k : r.readability) {
+      gestures += k.gestures;
+      read += k.read;
+      auto& o = readable["kinds"][std::string(text::to_string(k.kind))];
+      o["gestures"] = k.gestures;
+      o["read"] = k.read;
+      o["failures"] = k.failures;
+    }
+    readable["gestures"] = gestures;
+    readable["read"] = read;
   }
   if (r.diversity) {
     j["diversity"]["mean_distance_cm"] = rounded(r.diversity->mean_distance_cm);

@@ -50,6 +50,10 @@ std::optional<fs::path> cache_directory() {
   return std::nullopt;
 }
 
+body::GestureLibrary builtin_gesture_library() {
+  return body::parse_gesture_library(detail::embedded_gesture_library(), "the built-in gestures");
+}
+
 body::MotionDatabase build_gesture_database(std::string_view library_json, std::string_view source) {
   const body::GestureLibrary library = body::parse_gesture_library(library_json, source);
   std::random_device entropy;

@@ -66,6 +66,22 @@ expect_error "avatar generate into no folder" "missing/x.glb" "$orate" avatar ge
 expect_error "avatar sheet tile size" "tile size 10" "$orate" avatar sheet --tile 10 -o s.png
 expect_error "avatar sheet camera" "unknown camera 'side'" "$orate" avatar sheet --camera side -o s.png
 [[ ! -e s.png ]] && ok || bad "avatar sheet left s.png"
+
+# --- orate gestures sheet: 24 tiles (6 a row) of each kind's key frame, every gesture read
+expect_ok "gestures sheet" "$orate" gestures sheet --width 160 --height 90 -o gestures.png
+python3 - <<'PY' || bad "gestures.png is not 6 x 4 tiles of 160x90"
+import struct
+b = open("gestures.png", "rb").read(24)
+w, h = struct.unpack(">II", b[16:24])
+assert w == 6 * 160 and h >= 4 * 90, (w, h)
+PY
+grep -q "^you  *you_point  *forearm" out.log && grep -Eq "^[0-9]+ of 96 gestures read from the upper camera" out.log \
+  && ok || bad "gestures sheet report: $(tail -2 out.log)"
+rm -f gestures.png
+expect_error "gestures sheet face camera" "unknown camera 'face'" "$orate" gestures sheet --camera face -o g.png
+expect_error "gestures sheet not png" "g.jpg" "$orate" gestures sheet -o g.jpg
+expect_error "gestures sheet missing library" "nope.json" "$orate" gestures sheet nope.json -o g.png
+expect_error "gestures sheet missing avatar" "nope.glb" "$orate" gestures sheet --avatar nope.glb -o g.png
 rm -f builtin.mp4 builtin.png words.png default.glb sheet.png probe.txt x.wav
 
 if [[ ! -f "$avatar" ]]; then

@@ -49,4 +49,16 @@ struct PosedMesh {
 // buffers are reused).
 void pose_meshes(const Avatar& avatar, const AvatarFrame& frame, std::vector<PosedMesh>& out);
 
+// How far the skin of the forearms and wrists stretches in a pose (issue 18: the built-in
+// avatar's cuffs broke into spikes when the forearm twisted): over every triangle with a vertex
+// bound (weight 0.1 or more) to a lower arm, a hand or a joint between them (a twist joint),
+// and none bound mostly (0.5 or more) to a finger, the largest ratio of an edge's length posed to
+// its length at rest. 1 when the avatar has no such triangle.
+struct SkinStretch {
+  float ratio = 1.0f;
+  int mesh = -1, primitive = -1, triangle = -1;  // where, when some triangle counts
+};
+SkinStretch arm_skin_stretch(const Avatar& avatar, const std::vector<PosedMesh>& rest,
+                             const std::vector<PosedMesh>& posed);
+
 }  // namespace orate::avatar

@@ -24,4 +24,10 @@ namespace orate::pipeline {
 avatar::AvatarAnimation avatar_animation(const Performance& performance,
                                          const avatar::Avatar& avatar);
 
+// Body motion alone on the avatar (no face): one keyframe per frame of `body`, at its frame
+// rate, retargeted as avatar_animation does. Throws orate::Error for an avatar without a
+// humanoid skeleton.
+avatar::AvatarAnimation body_animation(const motion::Clip& body, const motion::BoneMap& bones,
+                                       const avatar::Avatar& avatar);
+
 }  // namespace orate::pipeline

@@ -20,6 +20,7 @@
 
 #include "orate/audio/features.hpp"
 #include "orate/body/evaluate.hpp"
+#include "orate/body/readability.hpp"
 #include "orate/motion/skeleton.hpp"
 
 namespace orate::pipeline {
@@ -67,6 +68,8 @@ struct BodyEvalReport {
   std::optional<body::RoughnessScores> roughness;
   std::optional<body::SemanticCoverage> coverage;
   std::vector<KindShare> kinds;  // with a plan
+  // With a plan: its semantic gestures read from the front, kind by kind (body::gesture_readability).
+  std::vector<body::KindReadability> readability;
   int fallback_tags = 0;
   int unstressed_tags = 0;
   std::optional<body::DiversityScores> diversity;

@@ -15,11 +15,15 @@
 #include <optional>
 #include <string_view>
 
+#include "orate/body/gesture_library.hpp"
 #include "orate/body/motion_database.hpp"
 
 namespace orate::pipeline {
 
 const body::MotionDatabase& default_motion_database();
+
+// The built-in gesture library itself (what the default database is realised from).
+body::GestureLibrary builtin_gesture_library();
 
 // Builds it afresh from a library's JSON text (what default_motion_database does on a cache
 // miss), via takes written to a temporary folder that is removed again.
