@@ -842,7 +842,9 @@ RetrievalPlan retrieve_motion(const MotionDatabase& db, const RetrievalInput& in
     fail("retrieval: start_node {} is outside the motion database's nodes [0, {})",
          *options.start_node, db.nodes.size());
   Search search(db, input, options);
-  return search.run();
+  RetrievalPlan plan = search.run();
+  plan.loudness = input.onset_envelope;
+  return plan;
 }
 
 }  // namespace orate::body

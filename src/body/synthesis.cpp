@@ -65,6 +65,7 @@ void check_options(const SynthesisOptions& o) {
   check_option("synthesis", "max_arm_turn_change_degrees", o.max_arm_turn_change_degrees, 0.0, 180.0);
   check_option("synthesis", "rest_hold_seconds", o.rest_hold_seconds, 0.0, 2.0);
   check_option("synthesis", "rest_blend_seconds", o.rest_blend_seconds, 0.0, 2.0);
+  check_option("synthesis", "loudness_gain", o.loudness_gain, 0.0, 2.0);
 }
 
 void check_plan(const MotionDatabase& db, const RetrievalPlan& plan) {
@@ -519,6 +520,65 @@ void limit_arm_turning(const MotionDatabase& db, const SynthesisOptions& options
 
 }  // namespace
 
+// SynthesisOptions::loudness_gain: the gain's bound and the half width of its two box filters.
+constexpr double kLoudnessGainBound = 0.5;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kLoudnessSmoothSeconds = 0.25;
+// Envelope values above this share of its mean count as speaking (the gain's reference level).
+constexpr double kSpeakingFraction = 0.2;
+
+// Per output frame, the gain on the arms' turn away from the idle pose; empty when off.
+std::vector<double> loudness_gains(const MotionDatabase& db, const RetrievalPlan& plan,
+                                   const SynthesisOptions& options, double fps, int count) {
+  if (options.loudness_gain <= 0.0 || plan.loudness.empty() || count < 1) return {};
+  double mean = 0.0;
+  for (const float e : plan.loudness) mean += e;
+  mean /= static_cast<double>(plan.loudness.size());
+  double speaking = 0.0;
+  int loud = 0;
+  for (const float e : plan.loudness)
+    if (e > kSpeakingFraction * mean) {
+      speaking += e;
+      ++loud;
+    }
+  if (loud == 0 || !(speaking > 0.0)) return {};
+  speaking /= loud;
+  std::vector<double> gain(u(count), 1.0);
+  for (int f = 0; f < count; ++f) {
+    const auto at = static_cast<std::size_t>(std::clamp<long>(std::lround(f / fps * db.frame_rate), 0,
+                                                               static_cast<long>(plan.loudness.size()) - 1));
+    gain[u(f)] = std::clamp(1.0 + options.loudness_gain * (plan.loudness[at] / speaking - 1.0),
+                            1.0 - kLoudnessGainBound, 1.0 + kLoudnessGainBound);
+  }
+  // Semantic gestures keep their authored size: they must read (docs/gestures.md).
+  for (const PlannedNode& p : plan.nodes) {
+    if (!db.nodes.at(u(p.node)).kind) continue;
+    const int first = std::clamp(static_cast<int>(std::floor(p.start_seconds * fps)), 0, count);
+    const int end = std::clamp(static_cast<int>(std::ceil(p.end_seconds * fps)), first, count);
+    for (int f = first; f < end; ++f) gain[u(f)] = 1.0;
+  }
+  const int half = std::max(1, static_cast<int>(std::lround(kLoudnessSmoothSeconds * fps)));
+  gain = moving_average<double>(gain, half);
+  return moving_average<double>(gain, half);
+}
+
+// Each arm joint's turn away from the idle pose, times `gain`.
+void scale_arms(const MotionDatabase& db, const Pose& idle, double gain, Pose& pose) {
+  for (const motion::Bone bone :
+       {motion::Bone::left_shoulder, motion::Bone::left_upper_arm, motion::Bone::left_lower_arm,
+        motion::Bone::left_hand, motion::Bone::right_shoulder, motion::Bone::right_upper_arm,
+        motion::Bone::right_lower_arm, motion::Bone::right_hand}) {
+    const auto joint = db.bones.find(bone);
+    if (!joint) continue;
+    motion::Quat& q = pose.rotations[u(*joint)];
+    const motion::Quat& rest = idle.rotations[u(*joint)];
+    const Eigen::AngleAxisd away(motion::Quat(rest.conjugate() * q).normalized());
+    double angle = away.angle();
+    if (angle > kPi) angle -= 2.0 * kPi;
+    q = (rest * motion::Quat(Eigen::AngleAxisd(angle * gain, away.axis()))).normalized();
+  }
+}
+
 motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& plan,
                                const SynthesisOptions& options,
                                const SynthesisContinuation* from) {
@@ -532,6 +592,13 @@ motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& pl
   const double fps = options.frame_rate > 0.0 ? options.frame_rate : db.frame_rate;
   const int total = std::max(1, static_cast<int>(std::lround(plan.duration_seconds * fps)));
   const int window = static_cast<int>(std::lround(options.blend_seconds * fps));
+
+  // The beats' gain with the loudness, applied to each node's poses before the joins blend them
+  // (so a continuation's first frames run on from the previous clip's, gain and all).
+  const std::vector<double> gains = loudness_gains(db, plan, options, fps, total);
+  const Pose idle = (options.start_at_rest && !from) || options.end_at_rest || !gains.empty()
+                        ? idle_pose(db)
+                        : Pose{};
 
   motion::Clip out;
   out.skeleton = db.skeleton;
@@ -560,6 +627,7 @@ motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& pl
     for (int f = first; f < end; ++f) {
       const double t = std::clamp(node_time_at(db, p, f / fps), 0.0, last_time);
       poses.push_back(motion::sample(source, t));
+      if (!gains.empty()) scale_arms(db, idle, gains[u(f)], poses.back());
     }
 
     if (first > 0 || from) {
@@ -584,8 +652,6 @@ motion::Clip synthesize_motion(const MotionDatabase& db, const RetrievalPlan& pl
   // A plan whose slots end before its duration: hold the last pose.
   while (out.frame_count() < total) out.frames.push_back(out.frames.back());
 
-  const bool rest_ends = (options.start_at_rest && !from) || options.end_at_rest;
-  const Pose idle = rest_ends ? idle_pose(db) : Pose{};
   if (options.start_at_rest && !from) start_at_rest(db, idle, options, out);
   calm_in_pauses(plan, options, out);
   if (options.end_at_rest) end_at_rest(db, idle, options, out);

@@ -158,6 +158,7 @@ BodyPerformance animate_body(const Analysis& analysis, const body::MotionDatabas
     pause.start_seconds += offset;
     pause.end_seconds += offset;
   }
+  out.plan.loudness = speech_envelope(analysis.features, db.frame_rate, duration);
   body::SynthesisOptions synthesis = options.synthesis;
   if (synthesis.frame_rate == 0.0) synthesis.frame_rate = analysis.features.fps;
   out.clip = body::synthesize_motion(db, out.plan, synthesis,

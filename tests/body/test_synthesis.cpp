@@ -486,6 +486,40 @@ TEST_F(Synthesis, ArmTurningIsLimited) {
   }
 }
 
+TEST_F(Synthesis, BeatsFollowTheLoudness) {
+  RetrievalPlan p = plan(20.0, 1);
+  // Loud for the first 10 s, quiet for the rest.
+  p.loudness.assign(static_cast<std::size_t>(20.0 * db_->frame_rate), 0.25f);
+  std::fill(p.loudness.begin(), p.loudness.begin() + static_cast<long>(10.0 * db_->frame_rate), 1.0f);
+  SynthesisOptions off;
+  off.loudness_gain = 0.0;
+  const motion::Clip plain = synthesize_motion(*db_, p, off);
+  const motion::Clip following = synthesize_motion(*db_, p);
+  const motion::Pose idle = idle_pose(*db_);
+  const int elbow = db_->bones.require(motion::Bone::right_lower_arm);
+  const int shoulder = db_->bones.require(motion::Bone::right_upper_arm);
+  // The arm's mean turn away from the idle pose over [from, to) seconds.
+  const auto away = [&](const motion::Clip& clip, double from, double to) {
+    double sum = 0.0;
+    int n = 0;
+    for (int f = static_cast<int>(from * clip.frame_rate); f < static_cast<int>(to * clip.frame_rate); ++f, ++n)
+      for (const int j : {elbow, shoulder})
+        sum += motion::angle_between_degrees(clip.frames[u(f)].rotations[u(j)], idle.rotations[u(j)]);
+    return sum / n;
+  };
+  // The loud half's mean level is 1.6 times the speaking mean (0.625): its beats grow, up to
+  // 1.5 times; the quiet half's (0.4 of it) shrink to half.
+  EXPECT_GT(away(following, 2.0, 8.0), 1.3 * away(plain, 2.0, 8.0));
+  EXPECT_LT(away(following, 12.0, 18.0), 0.7 * away(plain, 12.0, 18.0));
+  // Without an envelope nothing changes.
+  p.loudness.clear();
+  const motion::Clip none = synthesize_motion(*db_, p);
+  for (int f = 0; f < none.frame_count(); f += 7)
+    EXPECT_LT(motion::angle_between_degrees(none.frames[u(f)].rotations[u(elbow)],
+                                            plain.frames[u(f)].rotations[u(elbow)]),
+              1e-9);
+}
+
 TEST_F(Synthesis, StartsAndEndsAtRest) {
   const RetrievalPlan p = plan(8.0, 2);
   const motion::Pose idle = idle_pose(*db_);
@@ -607,6 +641,9 @@ TEST_F(Synthesis, BadInputsAreClearErrors) {
   bad.pause_calm_seconds = 6.0;
   EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),
               HasSubstr("pause_calm_seconds"));
+  bad = {};
+  bad.loudness_gain = 2.5;
+  EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }), HasSubstr("loudness_gain"));
   bad = {};
   bad.pause_ramp_seconds = -1.0;
   EXPECT_THAT(test::error_of([&] { synthesize_motion(*db_, p, bad); }),

@@ -224,6 +224,10 @@ struct RetrievalPlan {
   // its stroke (a gesture prepared in the silence before its word is meant motion). Synthesis
   // calms the motion there.
   std::vector<Pause> pauses;
+  // The speech's envelope the plan was made for, at the database's frame rate from time 0 of
+  // the plan (RetrievalInput::onset_envelope); synthesis scales the beats' excursion by it
+  // (SynthesisOptions::loudness_gain). Empty: no scaling.
+  std::vector<float> loudness;
 };
 
 // Which gesture a take performs, from its source path: the file's stem without a trailing
