@@ -72,7 +72,7 @@ Part make_shirt(const Rig& rig, Bindings& bindings) {
                                                                        0.8f, 1.05f));
     const Vec3 cuff = ph - 0.03f * along;
     shirt.add(round_cone(pf, cuff + 0.02f * along, 0.041f, 0.035f), 0.02f,
-              bindings.blend(forearm, pf, hand, ph, 0.9f, 1.1f));
+              bindings.blend(forearm, pf, hand, ph, 1.0f, 1.2f));
     // The cuff: the sleeve ends flat 3 cm before the wrist joint.
     shirt.subtract(rounded_box(cuff + 0.1f * along, Vec3(0.1f, 0.1f, 0.1f), 0.0f, rig.turn(hand)),
                    0.003f);
@@ -189,7 +189,7 @@ Part make_hand(const Rig& rig, Bindings& bindings, const std::string& side) {
   // The wrist, reaching into the sleeve; it turns with the hand, the sleeve with the forearm.
   hand.add(round_cone(at(Vec3(-0.07f, 0, 0)), at(Vec3(0.012f, 0, 0)), 0.026f,
                       0.025f),
-           0.012f, bindings.blend(j_forearm, pf, j_hand, ph, 0.75f, 0.95f));
+           0.012f, bindings.blend(j_forearm, pf, j_hand, ph, 0.86f, 1.04f));
   Part part = sculpted(hand, bindings, rig, kHandCell, 3500, 0.006f, 3);
   set_uvs(part, kPlainSkin);
   return part;
