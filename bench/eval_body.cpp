@@ -15,6 +15,8 @@
 //   build/bench/eval_body --builtin --text T [--first-seed K --seeds 1] [--plan-out F]: one text,
 //       and the last seed's plan JSON in F, as `orate animate --seed K` writes it in its "body"
 //       (tests/cli/test_bench_agreement.sh checks that the two agree)
+//   build/bench/eval_body --builtin --audio WAV [--first-seed K --seeds 1] [--plan-out F]: one
+//       speech alone, as `orate animate --audio WAV --seed K` (checked by the same test)
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -56,6 +58,7 @@ struct Settings {
   int first_seed = 0;  // seeds first_seed .. first_seed + seeds - 1
   bool tags = false;  // print each tag's hit or miss (the first seed)
   std::string text;       // --builtin: this text alone
+  fs::path audio;         // --builtin: this speech alone (no text), as orate animate --audio
   fs::path plan_out;      // --builtin --text: the last seed's plan JSON, as orate animate writes it
   fs::path paragraph = fs::path(ORATE_SOURCE_DIR) / "bench/eval_body_paragraph.txt";
   body::RetrievalOptions retrieval;
@@ -327,6 +330,25 @@ void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
               other_tags);
 }
 
+// One speech alone through the facade orate animate --audio calls: a line per seed with its
+// nodes and plan cost; --plan-out writes the last seed's plan JSON.
+void speech_alone(const Settings& settings, const body::MotionDatabase& db) {
+  pipeline::AnalyzeRequest request;
+  request.audio = audio::load_audio(settings.audio);
+  const pipeline::Analysis analysis = pipeline::analyze(request);
+  for (int seed = settings.first_seed; seed < settings.first_seed + settings.seeds; ++seed) {
+    pipeline::BodyOptions options;
+    options.retrieval = settings.retrieval;
+    options.synthesis = settings.synthesis;
+    options.retrieval.seed = static_cast<std::uint64_t>(seed);
+    const auto performance = pipeline::animate_body(analysis, db, options);
+    if (!settings.plan_out.empty() && seed == settings.first_seed + settings.seeds - 1)
+      write_text_file(settings.plan_out, pipeline::plan_json(performance, analysis).dump(2) + "\n");
+    std::printf("%s, seed %d: %zu nodes, cost %.3f\n", settings.audio.string().c_str(), seed,
+                performance.plan.nodes.size(), performance.plan.total_cost);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -339,6 +361,7 @@ int main(int argc, char** argv) {
     else if (arg == "--seeds" && has_value) settings.seeds = std::max(1, std::atoi(argv[++i]));
     else if (arg == "--first-seed" && has_value) settings.first_seed = std::max(0, std::atoi(argv[++i]));
     else if (arg == "--text" && has_value) settings.text = argv[++i];
+    else if (arg == "--audio" && has_value) settings.audio = argv[++i];
     else if (arg == "--plan-out" && has_value) settings.plan_out = argv[++i];
     else if (arg == "--lambda-r" && has_value) settings.retrieval.lambda_r = std::atof(argv[++i]);
     else if (arg == "--lambda-s" && has_value) settings.retrieval.lambda_s = std::atof(argv[++i]);
@@ -365,7 +388,7 @@ int main(int argc, char** argv) {
                            "[--pause-ramp S] [--min-pause S] [--contact-speed X] "
                            "[--contact-height X] [--min-node S] [--max-node S] "
                            "[--temperature X] [--first-seed K] "
-                           "[--builtin [--paragraph FILE | --text T [--plan-out F]]] [--tags]\n");
+                           "[--builtin [--paragraph FILE | --text T [--plan-out F] | --audio WAV [--plan-out F]]] [--tags]\n");
       return 2;
     }
   }
@@ -377,6 +400,10 @@ int main(int argc, char** argv) {
       const auto& db = pipeline::default_motion_database();
       if (!settings.text.empty()) {
         semantic_coverage(settings, db, {settings.text}, "the text given", "built-in gestures");
+        return 0;
+      }
+      if (!settings.audio.empty()) {
+        speech_alone(settings, db);
         return 0;
       }
       semantic_coverage(settings, db, kSpacedSentences, "spaced sentences", "built-in gestures");

@@ -2,7 +2,8 @@
 # Issue 18, item 7: the bench measures the product path. `orate animate` (the command a user
 # runs, its defaults) and `bench/eval_body --builtin --text` (the facade it calls,
 # pipeline::analyze + pipeline::animate_body) plan the same body motion for the same text and
-# seed, node for node, and eval_body's coverage counts agree with `orate eval body`'s.
+# seed, node for node, and eval_body's coverage counts agree with `orate eval body`'s; and the
+# same for the speech alone (`orate animate --audio`, `eval_body --builtin --audio`).
 #
 #   test_bench_agreement.sh ORATE EVAL_BODY WORKDIR
 set -euo pipefail
@@ -48,6 +49,27 @@ if (covered, tags) != (report["covered"], report["tags"]):
     sys.exit(f"seed {seed}: coverage {covered}/{tags} in the bench, "
              f"{report['covered']}/{report['tags']} from orate eval body")
 print(f"seed {seed}: {len(cli['nodes'])} nodes agree; coverage {covered}/{tags} in both")
+PY
+done
+
+# The speech alone (no text: recognised), as the rhythm rows of eval_body make it: the TTS speech
+# of the text above.
+for seed in 1 3; do
+  "$orate" animate --audio cli.wav --seed "$seed" -o audio.json 2>/dev/null ||
+    bad "orate animate --audio (seed $seed)"
+  "$eval_body" --builtin --audio cli.wav --first-seed "$seed" --seeds 1 --plan-out bench_audio.json \
+    > /dev/null 2>&1 || bad "eval_body --audio (seed $seed)"
+  python3 - "$seed" <<'PY' || bad "the CLI and the bench disagree on the speech alone (seed $1)"
+import json, sys
+seed = sys.argv[1]
+cli = json.load(open("audio.json"))["body"]["plan"]
+bench = json.load(open("bench_audio.json"))
+for field in ("nodes", "total_cost", "beat_fallback", "unstressed_pronouns", "pauses"):
+    if cli[field] != bench[field]:
+        sys.exit(f"seed {seed}: {field} differs")
+if not cli["nodes"]:
+    sys.exit("no nodes planned")
+print(f"seed {seed}, speech alone: {len(cli['nodes'])} nodes agree")
 PY
 done
 echo "test_bench_agreement: ok"
