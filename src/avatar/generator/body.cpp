@@ -257,11 +257,15 @@ Skinning skin_weights(const Sculpt& sculpt, const Bindings& bindings, const RawM
     const float total = std::accumulate(w.begin(), w.end(), 0.0f);
     for (std::size_t j = 0; j < joints; ++j) weights[v * joints + j] = w[j] / total;
   }
-  // Smooth over the mesh: each vertex moves half way to the mean of its neighbours.
+  // Smooth over the mesh: each vertex moves half way to the mean of its neighbours within
+  // 3 x falloff (a simplified flat stretch has long edges: across one, the hand's weight reached
+  // the far end of the wrist inside the sleeve, 7 cm away, and stretched the skin there tenfold).
   std::vector<std::vector<std::uint32_t>> neighbours(n);
+  const float reach = 3.0f * falloff;
   for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = mesh.indices[t + u(k)], b = mesh.indices[t + u((k + 1) % 3)];
+      if ((mesh.positions[a] - mesh.positions[b]).norm() > reach) continue;
       neighbours[a].push_back(b);
       neighbours[b].push_back(a);
     }
