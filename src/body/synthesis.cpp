@@ -550,12 +550,13 @@ std::vector<double> loudness_gains(const MotionDatabase& db, const RetrievalPlan
     gain[u(f)] = std::clamp(1.0 + options.loudness_gain * (plan.loudness[at] / speaking - 1.0),
                             1.0 - kLoudnessGainBound, 1.0 + kLoudnessGainBound);
   }
-  // Semantic gestures keep their authored size: they must read (docs/gestures.md).
+  // Semantic gestures are never made smaller than authored, so they still read (docs/gestures.md);
+  // in loud speech they grow like the beats.
   for (const PlannedNode& p : plan.nodes) {
     if (!db.nodes.at(u(p.node)).kind) continue;
     const int first = std::clamp(static_cast<int>(std::floor(p.start_seconds * fps)), 0, count);
     const int end = std::clamp(static_cast<int>(std::ceil(p.end_seconds * fps)), first, count);
-    for (int f = first; f < end; ++f) gain[u(f)] = 1.0;
+    for (int f = first; f < end; ++f) gain[u(f)] = std::max(1.0, gain[u(f)]);
   }
   const int half = std::max(1, static_cast<int>(std::lround(kLoudnessSmoothSeconds * fps)));
   gain = moving_average<double>(gain, half);

@@ -104,12 +104,13 @@ struct SynthesisOptions {
   // within the 0.5 s the command line leaves after the last word (AnalyzeRequest::tail_seconds).
   double rest_hold_seconds = 0.1;
   double rest_blend_seconds = 0.3;
-  // Beats follow the loudness (issue 18, item 5; the paper's rhythm term gives the timing, this
-  // the size): outside semantic gestures, each arm joint's turn away from the idle pose is scaled
-  // by 1 + loudness_gain x (envelope / its mean while speaking - 1), bounded to 1 +- 0.5 and
-  // smoothed over about half a second (plan.loudness; none when it is empty), before the rest
-  // blends, the calm in pauses and the turning limits. [0, 2], 0: off. Default 1 (the built-in
-  // library on the ZEGGS speech, 3 seeds: envelope r 0.42 -> 0.51; docs/benchmarks.md).
+  // The arms follow the loudness (issue 18, item 5; the paper's rhythm term gives the timing,
+  // this the size): each arm joint's turn away from the idle pose is scaled by 1 + loudness_gain
+  // x (envelope / its mean while speaking - 1), bounded to 1 +- 0.5 (in a semantic gesture's
+  // slot at least 1: never smaller than authored) and smoothed over about half a second
+  // (plan.loudness; none when it is empty), before the joins blend and the turning limits.
+  // [0, 2], 0: off. Default 1 (the built-in library on the ZEGGS speech, 6 seeds: envelope r
+  // 0.42 -> 0.53; docs/benchmarks.md).
   double loudness_gain = 1.0;
 };
 
