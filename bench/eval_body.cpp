@@ -59,7 +59,7 @@ struct Settings {
   bool tags = false;  // print each tag's hit or miss (the first seed)
   std::string text;       // --builtin: this text alone
   fs::path audio;         // --builtin: this speech alone (no text), as orate animate --audio
-  fs::path plan_out;      // --builtin --text: the last seed's plan JSON, as orate animate writes it
+  fs::path plan_out;      // the last seed's plan JSON, as orate animate writes it (--builtin --text, --audio)
   fs::path paragraph = fs::path(ORATE_SOURCE_DIR) / "bench/eval_body_paragraph.txt";
   body::RetrievalOptions retrieval;
   body::SynthesisOptions synthesis;
@@ -163,6 +163,21 @@ pipeline::BodyEvalReport evaluate(const body::MotionDatabase& db, const motion::
   return pipeline::evaluate_body(input);
 }
 
+// The facade orate animate calls (pipeline::animate_body) for one seed with the bench's
+// retrieval and synthesis settings; with --plan-out, the last seed's plan JSON is written as
+// orate animate writes it.
+pipeline::BodyPerformance perform(const Settings& settings, const pipeline::Analysis& analysis,
+                                  const body::MotionDatabase& db, int seed) {
+  pipeline::BodyOptions options;
+  options.retrieval = settings.retrieval;
+  options.synthesis = settings.synthesis;
+  options.retrieval.seed = static_cast<std::uint64_t>(seed);
+  pipeline::BodyPerformance performance = pipeline::animate_body(analysis, db, options);
+  if (!settings.plan_out.empty() && seed == settings.first_seed + settings.seeds - 1)
+    write_text_file(settings.plan_out, pipeline::plan_json(performance, analysis).dump(2) + "\n");
+  return performance;
+}
+
 void rhythm_half_against_half(const Settings& settings) {
   const fs::path zeggs = settings.data / "mocap/zeggs/067_Speech_2_x_1_0.bvh";
   const motion::Clip take = motion::read_bvh(zeggs);
@@ -208,11 +223,7 @@ void rhythm_half_against_half(const Settings& settings) {
     std::vector<motion::Clip> clips;
     std::vector<body::RetrievalPlan> plans;
     for (int seed = settings.first_seed; seed < settings.first_seed + settings.seeds; ++seed) {
-      pipeline::BodyOptions options;
-      options.retrieval = settings.retrieval;
-      options.synthesis = settings.synthesis;
-      options.retrieval.seed = static_cast<std::uint64_t>(seed);
-      pipeline::BodyPerformance performance = pipeline::animate_body(analysis, db, options);
+      pipeline::BodyPerformance performance = perform(settings, analysis, db, seed);
       plans.push_back(std::move(performance.plan));
       clips.push_back(std::move(performance.clip));
     }
@@ -297,13 +308,7 @@ void semantic_coverage(const Settings& settings, const body::MotionDatabase& db,
     std::string kinds, per_seed;
     for (int seed = settings.first_seed; seed < settings.first_seed + settings.seeds; ++seed) {
       const bool first = seed == settings.first_seed;
-      pipeline::BodyOptions options;
-      options.retrieval = settings.retrieval;
-      options.synthesis = settings.synthesis;
-      options.retrieval.seed = static_cast<std::uint64_t>(seed);
-      const auto performance = pipeline::animate_body(analysis, db, options);
-      if (!settings.plan_out.empty() && seed == settings.first_seed + settings.seeds - 1)
-        write_text_file(settings.plan_out, pipeline::plan_json(performance, analysis).dump(2) + "\n");
+      const auto performance = perform(settings, analysis, db, seed);
       std::vector<body::SemanticCue> wanted;
       std::vector<std::size_t> wanted_cues;  // their indices in performance.cues
       for (std::size_t c = 0; c < performance.cues.size(); ++c) {
@@ -337,13 +342,7 @@ void speech_alone(const Settings& settings, const body::MotionDatabase& db) {
   request.audio = audio::load_audio(settings.audio);
   const pipeline::Analysis analysis = pipeline::analyze(request);
   for (int seed = settings.first_seed; seed < settings.first_seed + settings.seeds; ++seed) {
-    pipeline::BodyOptions options;
-    options.retrieval = settings.retrieval;
-    options.synthesis = settings.synthesis;
-    options.retrieval.seed = static_cast<std::uint64_t>(seed);
-    const auto performance = pipeline::animate_body(analysis, db, options);
-    if (!settings.plan_out.empty() && seed == settings.first_seed + settings.seeds - 1)
-      write_text_file(settings.plan_out, pipeline::plan_json(performance, analysis).dump(2) + "\n");
+    const auto performance = perform(settings, analysis, db, seed);
     std::printf("%s, seed %d: %zu nodes, cost %.3f\n", settings.audio.string().c_str(), seed,
                 performance.plan.nodes.size(), performance.plan.total_cost);
   }

@@ -19,6 +19,32 @@
 namespace orate::pipeline {
 namespace {
 
+// The library's gestures as authored (no seeded variation, not mirrored) on the default
+// skeleton, put on the avatar as a video would.
+class Takes {
+ public:
+  explicit Takes(const avatar::Avatar& avatar)
+      : avatar_(avatar), skeleton_(motion::default_skeleton()), bones_(motion::map_bones(skeleton_)),
+        space_(skeleton_, bones_) {}
+  struct Take {
+    avatar::AvatarAnimation animation;
+    double stroke = 0.0;  // seconds into it
+  };
+  Take operator()(const body::GestureLibrary& library, const body::Gesture& gesture, bool brisk) const {
+    body::RealiseOptions realise;
+    realise.vary = false;
+    realise.brisk = brisk;
+    const body::RealisedGesture take = body::realise(space_, library, gesture, realise);
+    return {body_animation(take.clip, bones_, avatar_), take.stroke};
+  }
+
+ private:
+  const avatar::Avatar& avatar_;
+  motion::Skeleton skeleton_;
+  motion::BoneMap bones_;
+  body::GestureSpace space_;
+};
+
 // One gesture's take on the avatar, the camera of each of its frames and its stroke frame.
 struct KeyFrame {
   avatar::AvatarAnimation animation;
@@ -27,15 +53,11 @@ struct KeyFrame {
   double stroke = 0.0;
 };
 
-KeyFrame key_frame(const avatar::Avatar& avatar, const body::GestureSpace& space,
-                   const motion::BoneMap& bones, const body::GestureLibrary& library,
+KeyFrame key_frame(const avatar::Avatar& avatar, const Takes& takes, const body::GestureLibrary& library,
                    const body::Gesture& gesture, bool brisk, const render::RenderOptions& options) {
-  body::RealiseOptions realise;
-  realise.vary = false;
-  realise.brisk = brisk;
-  const body::RealisedGesture take = body::realise(space, library, gesture, realise);
+  Takes::Take take = takes(library, gesture, brisk);
   KeyFrame out;
-  out.animation = body_animation(take.clip, bones, avatar);
+  out.animation = std::move(take.animation);
   out.cameras = shot_cameras(avatar, out.animation, options);
   out.stroke = take.stroke;
   out.stroke_frame = std::clamp(static_cast<int>(std::lround(take.stroke * out.animation.fps)), 0,
@@ -72,9 +94,7 @@ std::vector<GestureReading> read_gestures(const avatar::Avatar& avatar,
                                           const body::GestureLibrary& library, render::Shot shot,
                                           double aspect, bool brisk) {
   avatar::require_humanoid(avatar);
-  const motion::Skeleton skeleton = motion::default_skeleton();
-  const motion::BoneMap bones = motion::map_bones(skeleton);
-  const body::GestureSpace space(skeleton, bones);
+  const Takes takes(avatar);
   render::RenderOptions options;
   options.shot = shot;
   options.height = 720;
@@ -84,7 +104,7 @@ std::vector<GestureReading> read_gestures(const avatar::Avatar& avatar,
     if (!gesture.kind || *gesture.kind == text::SemanticKind::clip) continue;
     for (const bool form : {false, true}) {
       if (form && (!brisk || !library.brisk)) continue;
-      const KeyFrame key = key_frame(avatar, space, bones, library, gesture, form, options);
+      const KeyFrame key = key_frame(avatar, takes, library, gesture, form, options);
       out.push_back({gesture.name, *gesture.kind, form, key.stroke,
                      read_key_frame(avatar, key, *gesture.kind, aspect)});
     }
@@ -95,20 +115,14 @@ std::vector<GestureReading> read_gestures(const avatar::Avatar& avatar,
 std::vector<GestureStretch> gesture_skin_stretch(const avatar::Avatar& avatar,
                                                  const body::GestureLibrary& library, bool brisk) {
   avatar::require_humanoid(avatar);
-  const motion::Skeleton skeleton = motion::default_skeleton();
-  const motion::BoneMap bones = motion::map_bones(skeleton);
-  const body::GestureSpace space(skeleton, bones);
+  const Takes takes(avatar);
   std::vector<avatar::PosedMesh> rest, posed;
   avatar::pose_meshes(avatar, avatar::rest_frame(avatar), rest);
   std::vector<GestureStretch> out;
   for (const body::Gesture& gesture : library.gestures)
     for (const bool form : {false, true}) {
       if (form && (!brisk || !library.brisk || !gesture.kind)) continue;
-      body::RealiseOptions realise;
-      realise.vary = false;
-      realise.brisk = form;
-      const body::RealisedGesture take = body::realise(space, library, gesture, realise);
-      const avatar::AvatarAnimation animation = body_animation(take.clip, bones, avatar);
+      const avatar::AvatarAnimation animation = takes(library, gesture, form).animation;
       GestureStretch g{gesture.name, form, 0.0, {}};
       for (int f = 0; f < animation.frames; ++f) {
         avatar::pose_meshes(avatar, avatar::frame_of(avatar, animation, f), posed);
@@ -139,14 +153,12 @@ void render_gesture_sheet(const avatar::Avatar& avatar, const body::GestureLibra
         break;
       }
   if (shown.empty()) fail("{}: the gesture library has no semantic gestures to show", output.string());
-  const motion::Skeleton skeleton = motion::default_skeleton();
-  const motion::BoneMap bones = motion::map_bones(skeleton);
-  const body::GestureSpace space(skeleton, bones);
+  const Takes takes(avatar);
   const double aspect = static_cast<double>(options.width) / options.height;
   std::vector<KeyFrame> keys;
   std::vector<std::string> labels;
   for (const body::Gesture* gesture : shown) {
-    keys.push_back(key_frame(avatar, space, bones, library, *gesture, false, options));
+    keys.push_back(key_frame(avatar, takes, library, *gesture, false, options));
     const body::Readability r = read_key_frame(avatar, keys.back(), *gesture->kind, aspect);
     labels.push_back(fmt::format("{}: {}, {}", text::to_string(*gesture->kind), gesture->name,
                                  r.failures.empty() ? "reads" : "MISSES"));
